@@ -1,0 +1,46 @@
+"""gridnav: mobile-robot path planning on occupancy grids.
+
+>>> import gridnav
+>>> grid = gridnav.Grid([[0, 0, 0], [1, 1, 0], [0, 0, 0]])
+>>> result = gridnav.plan(grid, (0, 0), (2, 0))
+>>> result.path.tolist()
+[[0, 0], [0, 1], [0, 2], [1, 2], [2, 2], [2, 1], [2, 0]]
+"""
+
+from .errors import (
+    GridnavError,
+    InvalidGridError,
+    InvalidRequestError,
+    MapFormatError,
+    OutOfBoundsError,
+    UnknownOptionError,
+)
+from .grid import Grid
+from .heuristics import HEURISTICS
+from .io import Scenario, load_map, load_scenarios
+from .options import ALGORITHMS, PlanOptions
+from .planner import Planner, plan
+from .result import PlanResult, PlanStatus, SearchTrace
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Grid",
+    "plan",
+    "Planner",
+    "PlanOptions",
+    "PlanResult",
+    "PlanStatus",
+    "SearchTrace",
+    "load_map",
+    "load_scenarios",
+    "Scenario",
+    "ALGORITHMS",
+    "HEURISTICS",
+    "GridnavError",
+    "InvalidRequestError",
+    "UnknownOptionError",
+    "OutOfBoundsError",
+    "InvalidGridError",
+    "MapFormatError",
+]

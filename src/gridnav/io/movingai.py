@@ -1,0 +1,165 @@
+"""Moving AI benchmark files: ``.map`` grids and ``.scen`` scenario lists.
+
+Format (Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012): a ``.map``
+has the header lines ``type octile``, ``height H``, ``width W``, ``map`` and then
+``H`` rows of ``W`` characters; ``.`` ``G`` ``S`` are passable, ``@`` ``O`` ``T``
+``W`` are not. A ``.scen`` starts with ``version 1`` (or ``version 1.0``) and
+lists ``bucket map width height start_x start_y goal_x goal_y optimal_length``
+per line, tab or space separated, with x = column and y = row.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import MapFormatError
+from ..grid import Grid
+
+__all__ = ["PASSABLE", "IMPASSABLE", "MAX_CELLS", "parse_movingai_map", "Scenario", "load_scenarios"]
+
+PASSABLE = frozenset(".GS")
+IMPASSABLE = frozenset("@OTW")
+# A guard against absurd headers: 2**28 cells is a 16384 x 16384 map, 256 MiB of bools.
+MAX_CELLS = 2**28
+
+
+def _decode(data: bytes, path: str) -> list[str]:
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError as err:
+        line = data[: err.start].count(b"\n") + 1
+        raise MapFormatError(
+            f"byte 0x{data[err.start]:02x} at offset {err.start} is not ASCII; Moving AI files are plain ASCII",
+            path=path, line=line,
+        ) from None
+    return text.splitlines()
+
+
+def _header_int(lines: list[str], index: int, key: str, path: str) -> int:
+    if index >= len(lines):
+        raise MapFormatError(f"file ends before the '{key} N' header line", path=path, line=index + 1)
+    parts = lines[index].split()
+    if len(parts) != 2 or parts[0].lower() != key:
+        raise MapFormatError(f"expected '{key} N', found {lines[index][:40]!r}", path=path, line=index + 1)
+    try:
+        value = int(parts[1])
+    except ValueError:
+        value = -1
+    if value <= 0:
+        raise MapFormatError(f"{key} must be a positive integer, found {parts[1][:20]!r}", path=path, line=index + 1)
+    return value
+
+
+def parse_movingai_map(data: bytes, path: str = "<map>") -> Grid:
+    """Parse the bytes of a Moving AI ``.map`` file into a :class:`Grid`."""
+    lines = _decode(data, path)
+    if not lines or lines[0].split()[:1] != ["type"]:
+        first = lines[0][:40] if lines else ""
+        raise MapFormatError(f"expected the header 'type octile', found {first!r}", path=path, line=1)
+    height = _header_int(lines, 1, "height", path)
+    width = _header_int(lines, 2, "width", path)
+    if height * width > MAX_CELLS:
+        raise MapFormatError(
+            f"header says {height}x{width} = {height * width} cells, more than the {MAX_CELLS} gridnav accepts",
+            path=path, line=2,
+        )
+    if len(lines) < 4 or lines[3].strip().lower() != "map":
+        found = lines[3][:40] if len(lines) > 3 else "end of file"
+        raise MapFormatError(f"expected the line 'map' before the rows, found {found!r}", path=path, line=4)
+    rows = lines[4:]
+    while rows and not rows[-1].strip():
+        rows.pop()  # trailing blank lines are harmless
+    if len(rows) != height:
+        raise MapFormatError(
+            f"header says height {height} but the file has {len(rows)} map rows", path=path, line=4 + len(rows)
+        )
+    char_rows = np.zeros((height, width), dtype="S1")
+    for i, row in enumerate(rows):
+        if len(row) != width:
+            raise MapFormatError(
+                f"row {i} has {len(row)} characters but the header says width {width}", path=path, line=5 + i
+            )
+        char_rows[i] = np.frombuffer(row.encode("ascii"), dtype="S1")
+    known = np.isin(char_rows, [c.encode() for c in PASSABLE | IMPASSABLE])
+    if not known.all():
+        r, c = np.argwhere(~known)[0]
+        raise MapFormatError(
+            f"unknown terrain character {char_rows[r, c].decode()!r} at row {r}, column {c}; "
+            f"passable: {''.join(sorted(PASSABLE))}, blocked: {''.join(sorted(IMPASSABLE))}",
+            path=path, line=5 + int(r),
+        )
+    blocked = np.isin(char_rows, [c.encode() for c in IMPASSABLE])
+    return Grid(blocked, source=path)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One query of a ``.scen`` file, with cells as ``(row, col)``.
+
+    ``optimal_length`` is the published length (sqrt(2) diagonals, no corner
+    cutting); ``length_tolerance`` is half a unit of its last printed digit
+    (at least 1e-3), the precision the file really states.
+    """
+
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    optimal_length: float
+    length_tolerance: float
+    line: int
+
+
+def _tolerance(text: str) -> float:
+    decimals = len(text.split(".", 1)[1]) if "." in text else 0
+    return max(1e-3, 0.5 * 10.0**-decimals)
+
+
+def load_scenarios(path: str | Path) -> list[Scenario]:
+    """Read a Moving AI ``.scen`` file (``version 1`` or ``version 1.0``).
+
+    Raises :class:`gridnav.MapFormatError` naming the file and line for a
+    missing or unknown version line, a row without nine fields, or a field
+    that is not a number where one is required.
+    """
+    path = str(path)
+    data = Path(path).read_bytes()
+    lines = _decode(data, path)
+    if not lines:
+        raise MapFormatError("file is empty; expected 'version 1' on the first line", path=path, line=1)
+    head = lines[0].split()
+    if len(head) != 2 or head[0] != "version":
+        raise MapFormatError(f"expected 'version 1' on the first line, found {lines[0][:40]!r}", path=path, line=1)
+    try:
+        version = float(head[1])
+    except ValueError:
+        version = math.nan
+    if version != 1.0:
+        raise MapFormatError(f"unsupported scenario version {head[1]!r}; gridnav reads version 1 and 1.0", path=path, line=1)
+    scenarios = []
+    for number, text in enumerate(lines[1:], start=2):
+        if not text.strip():
+            continue
+        fields = text.split()
+        if len(fields) != 9:
+            raise MapFormatError(
+                f"expected 9 fields (bucket map width height start_x start_y goal_x goal_y length), found {len(fields)}",
+                path=path, line=number,
+            )
+        try:
+            bucket, width, height, sx, sy, gx, gy = (int(fields[i]) for i in (0, 2, 3, 4, 5, 6, 7))
+            length = float(fields[8])
+        except ValueError:
+            raise MapFormatError(f"non-numeric field in {text.strip()[:60]!r}", path=path, line=number) from None
+        if min(width, height) <= 0 or min(sx, sy, gx, gy) < 0 or not (math.isfinite(length) and length >= 0):
+            raise MapFormatError(f"negative or zero size, coordinate or length in {text.strip()[:60]!r}", path=path, line=number)
+        scenarios.append(
+            Scenario(bucket, fields[1], width, height, (sy, sx), (gy, gx), length, _tolerance(fields[8]), number)
+        )
+    return scenarios
