@@ -6,7 +6,7 @@
 >>> blocked[1:4, 2] = True                      # a wall in the middle column
 >>> result = plan(Grid(blocked), (2, 0), (2, 4))
 >>> bool(result), result.status.value, round(result.length, 3), result.path_nodes
-(True, 'FOUND', 6.828, 6)
+(True, 'FOUND', 6.828, 7)
 >>> plan(Grid(blocked), (2, 0), (2, 2)).status.value
 'GOAL_BLOCKED'
 """
