@@ -106,7 +106,7 @@ class Grid:
                 r, c = np.argwhere(free)[np.flatnonzero(bad)[0]]
                 raise InvalidGridError(
                     f"cost must be finite and > 0 on every free cell; cell ({r}, {c}) has "
-                    f"{cost_arr[r, c]!r} (block the cell instead of giving it cost <= 0 or inf)"
+                    f"{float(cost_arr[r, c])!r} (block the cell instead of giving it cost <= 0 or inf)"
                 )
             self._cost = _readonly(cost_arr.copy())
             self._min_cost = float(free_costs.min()) if free_costs.size else 1.0

@@ -14,33 +14,13 @@ from typing import Any
 from ..errors import MapFormatError
 from ..grid import Grid
 from .ascii import format_ascii_grid, parse_ascii_grid
+from .files import read_bytes
 from .movingai import Scenario, load_scenarios, parse_movingai_map
 
 __all__ = ["load_map", "load_scenarios", "Scenario", "READERS", "read_bytes", "format_movingai_map", "format_ascii_grid"]
 
-# Largest map file read into memory, a guard against pointing at the wrong file.
-MAX_FILE_BYTES = 1 << 30
-
 # suffix -> reader(path, **options) -> Grid, for formats not recognised by content.
 READERS: dict[str, Callable[..., Grid]] = {}
-
-
-def read_bytes(path: str | Path) -> bytes:
-    """The bytes of a map file, or a :class:`MapFormatError` that names the file and the fix."""
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-        if p.is_dir():
-            raise MapFormatError("is a directory; give the path of a map file", path=path)
-        if size > MAX_FILE_BYTES:
-            raise MapFormatError(f"file is {size} bytes, larger than the {MAX_FILE_BYTES} accepted", path=path)
-        return p.read_bytes()
-    except FileNotFoundError:
-        raise MapFormatError("no such file; check the path", path=path) from None
-    except PermissionError:
-        raise MapFormatError("permission denied reading the file", path=path) from None
-    except OSError as err:
-        raise MapFormatError(f"cannot read the file ({err.strerror or err})", path=path) from None
 
 
 def load_map(path: str | Path, **options: Any) -> Grid:

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import MapFormatError
 from ..grid import Grid
+from .files import read_bytes
 
 __all__ = ["PASSABLE", "IMPASSABLE", "MAX_CELLS", "parse_movingai_map", "Scenario", "load_scenarios"]
 
@@ -129,7 +130,7 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
     that is not a number where one is required.
     """
     path = str(path)
-    data = Path(path).read_bytes()
+    data = read_bytes(path)
     lines = _decode(data, path)
     if not lines:
         raise MapFormatError("file is empty; expected 'version 1' on the first line", path=path, line=1)

@@ -2,7 +2,7 @@
 
 ``astar``, ``dijkstra``, ``greedy`` and ``bfs`` run :func:`gridnav.plan` on the
 reference engine (``backend="python"``); the loops themselves are in
-:mod:`gridnav.search.best_first` and :mod:`gridnav.search.bfs`. They are the
+:mod:`gridnav.search.best_first` and :mod:`gridnav.search.breadth_first`. They are the
 source of truth that every faster engine is tested against.
 
 >>> import numpy as np

@@ -8,7 +8,7 @@ from ..grid import Cell, Grid
 from ..options import PlanOptions
 from ..result import PlanResult
 from .best_first import best_first_search
-from .bfs import breadth_first_search
+from .breadth_first import breadth_first_search
 
 
 class PythonEngine:
