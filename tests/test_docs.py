@@ -1,0 +1,65 @@
+"""The docs say what the code does: tables are compared, examples are run."""
+
+from __future__ import annotations
+
+import doctest
+import re
+
+import pytest
+
+from gridnav.heuristics import ALIASES, HEURISTICS
+
+from conftest import ROOT
+
+
+def test_contract_heuristic_table_matches_the_code():
+    text = (ROOT / "docs" / "contract.md").read_text()
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        m = re.fullmatch(r"`(\w+)`(?: \(`(\w+)`\))?", cells[0])
+        if m and m.group(1) in HEURISTICS and len(cells) == 6:
+            rows[m.group(1)] = ([c.strip("*") for c in cells[2:]], m.group(2))
+    assert set(rows) == set(HEURISTICS)
+    for name, (cells, alias) in rows.items():
+        info = HEURISTICS[name]
+        expected = [info.admissible[4], info.consistent[4], info.admissible[8], info.consistent[8]]
+        assert [c == "yes" for c in cells] == expected, name
+        if alias:
+            assert ALIASES[alias] == name
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/contract.md"])
+def test_examples_in_the_docs_run(page):
+    path = ROOT / page
+    if not path.exists():
+        pytest.fail(f"{page} is missing")
+    result = doctest.testfile(str(path), module_relative=False, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.failed == 0
+
+
+def console_examples(page):
+    """``$ gridnav ...`` lines of a page's console blocks, with the exit code they document."""
+    for line in (ROOT / page).read_text().splitlines():
+        if line.startswith("$ gridnav "):
+            command, _, comment = line[2:].partition("#")
+            m = re.search(r"exits (\d+)", comment)
+            yield command.split(), int(m.group(1)) if m else 0
+
+
+@pytest.mark.parametrize("page", ["README.md", "docs/cli.md"])
+def test_console_examples_run_with_their_documented_exit_code(page):
+    import subprocess
+    import sys
+
+    from conftest import require_shared_data
+
+    examples = list(console_examples(page))
+    assert examples, f"{page} shows no console example"
+    if any("shared/data" in " ".join(cmd) for cmd, _ in examples):
+        require_shared_data()
+    for command, code in examples:
+        argv = [sys.executable, "-m", "gridnav.cli", *command[1:]]
+        proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == code, (command, proc.stderr)
+        assert "Traceback" not in proc.stderr
