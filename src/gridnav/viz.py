@@ -50,7 +50,8 @@ def _cell_image(grid: Grid, result: PlanResult | None, show_search: bool) -> np.
         image[seen] = to_rgb(COLORS["visited"])
         if len(result.trace.order):
             image[result.trace.order[:, 0], result.trace.order[:, 1]] = to_rgb(COLORS["expanded"])
-    image[grid.blocked & ~(grid.unknown if grid.unknown is not None else False)] = to_rgb(COLORS["blocked"])
+    known_blocked = grid.blocked if grid.unknown is None else grid.blocked & ~grid.unknown
+    image[known_blocked] = to_rgb(COLORS["blocked"])
     return image
 
 
