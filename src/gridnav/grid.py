@@ -225,6 +225,78 @@ class Grid:
         r, c = cell
         return not bool(self._blocked[r, c])
 
+    # ------------------------------------------------------ world <-> cell
+    def _geometry(self, what: str) -> tuple[float, float, float]:
+        if self._resolution is None:
+            raise InvalidRequestError(
+                f"{what} needs metres per cell, but this grid has no resolution; load a map_server "
+                "map (.yaml) or create the grid with Grid(..., resolution=...)"
+            )
+        ox, oy = self._origin if self._origin is not None else (0.0, 0.0)
+        return self._resolution, ox, oy
+
+    def world_to_cell(self, x: float, y: float) -> Cell:
+        """The ``(row, col)`` of the cell that contains the world point ``(x, y)`` (metres).
+
+        map_server convention: ``origin`` is the lower-left corner of the
+        bottom-left cell (``(rows - 1, 0)``; ``(0, 0)`` when the grid has no
+        origin), x grows with ``col`` and y grows *up*, towards row 0 (image row 0
+        is the top of the picture). A cell holds the points ``x0 <= x < x0 + res``
+        and ``y0 <= y < y0 + res`` of its square, so the left and bottom edges of
+        the map are on it and the right and top edges are not. Points off the map
+        raise :class:`gridnav.OutOfBoundsError`; a grid without ``resolution``
+        raises :class:`gridnav.InvalidRequestError`.
+
+        >>> g = Grid(np.zeros((4, 6), dtype=bool), resolution=0.5, origin=(-1.0, 2.0))
+        >>> g.world_to_cell(-1.0, 2.0), g.world_to_cell(1.9, 3.9)
+        ((3, 0), (0, 5))
+        >>> g.world_to_cell(2.0, 3.0)
+        Traceback (most recent call last):
+        ...
+        gridnav.errors.OutOfBoundsError: point (2, 3) m is outside the map: x must be in [-1, 2) and y in [2, 4)
+        """
+        res, ox, oy = self._geometry("world_to_cell")
+        for name, v in (("x", x), ("y", y)):
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
+                raise InvalidRequestError(f"{name} must be a finite number of metres, got {v!r}")
+        col = int(np.floor((float(x) - ox) / res))
+        up = int(np.floor((float(y) - oy) / res))
+        row = self.rows - 1 - up
+        if not (0 <= col < self.cols and 0 <= up < self.rows):
+            raise OutOfBoundsError(
+                f"point ({x:g}, {y:g}) m is outside the map: x must be in [{ox:g}, {ox + self.cols * res:g}) "
+                f"and y in [{oy:g}, {oy + self.rows * res:g})"
+            )
+        return (row, col)
+
+    def cell_to_world(self, row, col):
+        """World ``(x, y)`` in metres of the centre of cell ``(row, col)``.
+
+        The inverse of :meth:`world_to_cell`: ``world_to_cell(*cell_to_world(r, c))
+        == (r, c)`` for every cell. ``row`` and ``col`` may also be integer arrays
+        of the same shape (a path's columns); then ``x`` and ``y`` are arrays.
+        Cells off the grid raise :class:`gridnav.OutOfBoundsError`.
+
+        >>> g = Grid(np.zeros((4, 6), dtype=bool), resolution=0.5, origin=(-1.0, 2.0))
+        >>> g.cell_to_world(3, 0), g.cell_to_world(0, 5)
+        ((-0.75, 2.25), (1.75, 3.75))
+        """
+        res, ox, oy = self._geometry("cell_to_world")
+        if np.ndim(row) == 0 and np.ndim(col) == 0:
+            r, c = self.check_cell((row, col), "cell")
+            return (ox + (c + 0.5) * res, oy + (self.rows - r - 0.5) * res)
+        rows_arr = np.asarray(row)
+        cols_arr = np.asarray(col)
+        if rows_arr.shape != cols_arr.shape or not (
+            np.issubdtype(rows_arr.dtype, np.integer) and np.issubdtype(cols_arr.dtype, np.integer)
+        ):
+            raise InvalidRequestError("row and col must be integers or integer arrays of one shape")
+        off = (rows_arr < 0) | (rows_arr >= self.rows) | (cols_arr < 0) | (cols_arr >= self.cols)
+        if off.any():
+            i = np.flatnonzero(off.ravel())[0]
+            self.check_cell((int(rows_arr.ravel()[i]), int(cols_arr.ravel()[i])), "cell")
+        return (ox + (cols_arr + 0.5) * res, oy + (self.rows - rows_arr - 0.5) * res)
+
     def with_blocked(self, blocked: np.ndarray) -> "Grid":
         """A copy of this grid with another ``blocked`` array (costs and geometry kept)."""
         return Grid(blocked, self._cost, self._resolution, self._origin, unknown=self._unknown, source=self._source)

@@ -49,3 +49,17 @@ def format_movingai_map(grid: Grid) -> str:
     """The grid as a Moving AI ``.map`` text (``.`` free, ``@`` blocked)."""
     rows = "".join("".join("@" if b else "." for b in row) + "\n" for row in grid.blocked)
     return f"type octile\nheight {grid.rows}\nwidth {grid.cols}\nmap\n{rows}"
+
+
+def _register_raster_formats() -> None:
+    # map_server maps (.yaml + image) and plain images; Pillow and PyYAML load on first use.
+    from .image import IMAGE_SUFFIXES, load_image_map
+    from .rosmap import map_reader
+
+    for suffix in (".yaml", ".yml"):
+        READERS.setdefault(suffix, map_reader)
+    for suffix in IMAGE_SUFFIXES:
+        READERS.setdefault(suffix, load_image_map)
+
+
+_register_raster_formats()

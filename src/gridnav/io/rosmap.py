@@ -1,0 +1,244 @@
+"""ROS map_server maps: a ``.yaml`` file and the PGM or PNG image it names.
+
+The rules are those of ROS 2 Nav2's map_server (``nav2_map_server/src/map_io.cpp``):
+
+* ``image``: the picture; a relative path is relative to the yaml file's folder.
+* ``resolution``: metres per pixel (> 0). ``origin``: ``[x, y, yaw]``, the world
+  pose of the lower-left corner of the bottom-left pixel. gridnav refuses a yaw
+  other than 0 (see ``docs/robot-maps.md``): its world coordinates are unrotated.
+* ``negate`` (0/1 or a boolean), ``occupied_thresh`` and ``free_thresh`` (in
+  [0, 1], free < occupied), ``mode`` (``trinary`` when absent, ``scale``, ``raw``).
+* A pixel's *shade* is the mean of its red, green and blue values over the full
+  intensity (grey pixels repeat their value in the three); in ``trinary`` mode an
+  image with an alpha channel averages the alpha in as a fourth channel, as Nav2
+  does. Occupancy ``occ = 1 - shade`` (``shade`` when ``negate``).
+* ``trinary``: occupied (100) if ``occ > occupied_thresh``, free (0) if
+  ``occ < free_thresh``, unknown (-1) otherwise.
+* ``scale``: unknown if alpha < full; else occupied / free as above; between the
+  thresholds ``rint(100 * (occ - free) / (occupied - free))``.
+* ``raw``: ``round(255 * shade)`` when it is in 0..100, else unknown (``negate``
+  and alpha are ignored, as in Nav2).
+
+Planning: a cell is blocked when its occupancy value is 100 (Nav2's static
+layer default ``lethal_cost_threshold: 100``); values 0..99 plan as free (its
+default ``trinary_costmap: true``); unknown cells are kept in ``Grid.unknown``
+and plan as ``unknown`` says (``"blocked"``, the default, or ``"free"``).
+Grid row 0 is the top row of the image.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import MapFormatError
+from ..grid import Grid
+from .image import UNKNOWN_POLICIES, blocked_with_unknown, read_pixels
+
+__all__ = [
+    "MAP_MODES", "REQUIRED_KEYS", "OCC_FREE", "OCC_OCCUPIED", "OCC_UNKNOWN", "MAX_YAW_RAD",
+    "MapMetadata", "read_map_yaml", "occupancy_values", "load_ros_map",
+]
+
+MAP_MODES = ("trinary", "scale", "raw")
+REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
+# nav_msgs/OccupancyGrid values.
+OCC_FREE = 0
+OCC_OCCUPIED = 100
+OCC_UNKNOWN = -1
+# |yaw| up to this counts as no rotation (a float printed as 0.000000 is exactly 0; this only absorbs -0.0 and noise).
+MAX_YAW_RAD = 1e-9
+# Largest yaml file read: a map description is a few lines.
+MAX_YAML_BYTES = 1 << 20
+
+
+@dataclass(frozen=True)
+class MapMetadata:
+    """The validated content of a map_server yaml file."""
+
+    yaml_path: str
+    image_path: str
+    resolution: float
+    origin: tuple[float, float]
+    yaw: float
+    negate: bool
+    occupied_thresh: float
+    free_thresh: float
+    mode: str
+
+
+def _number(doc: dict, key: str, path: str, what: str) -> float:
+    value = doc[key]
+    if isinstance(value, str):  # yaml-cpp reads quoted scalars as numbers too; PyYAML reads 1e-3 as a string
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MapFormatError(f"must be {what}, got {doc[key]!r}", path=path, key=key)
+    return float(value)
+
+
+def read_map_yaml(path: str | Path) -> MapMetadata:
+    """Read and validate a map_server yaml file (safe loader; nothing is executed).
+
+    Raises :class:`gridnav.MapFormatError` naming the file and the key at fault:
+    not a mapping, a missing key, a resolution <= 0, an origin that is not
+    ``[x, y, yaw]`` or has a yaw other than 0, a threshold outside [0, 1] or
+    ``free_thresh >= occupied_thresh``, an unknown ``mode``.
+    """
+    import yaml
+
+    from . import read_bytes
+
+    path = str(path)
+    data = read_bytes(path)
+    if len(data) > MAX_YAML_BYTES:
+        raise MapFormatError(f"file is {len(data)} bytes; a map yaml is a few lines (is this the right file?)", path=path)
+    try:
+        doc = yaml.safe_load(data)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise MapFormatError(f"not valid YAML: {problem}", path=path, line=None if mark is None else mark.line + 1) from None
+    if not isinstance(doc, dict):
+        kind = "empty" if doc is None else f"a {type(doc).__name__}"
+        raise MapFormatError(
+            f"the file is {kind}, not a mapping; a map yaml has the keys {', '.join(REQUIRED_KEYS)}", path=path
+        )
+    for key in REQUIRED_KEYS:
+        if key not in doc or doc[key] is None:
+            raise MapFormatError("missing; a map_server yaml needs " + ", ".join(REQUIRED_KEYS), path=path, key=key)
+
+    image = doc["image"]
+    if not isinstance(image, str) or not image.strip():
+        raise MapFormatError(f"must be the file name of the map image, got {image!r}", path=path, key="image")
+    image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(path), image)
+
+    resolution = _number(doc, "resolution", path, "a number of metres per pixel > 0")
+    if resolution <= 0:
+        raise MapFormatError(f"must be a number of metres per pixel > 0, got {doc['resolution']!r}", path=path, key="resolution")
+
+    origin = doc["origin"]
+    if not isinstance(origin, (list, tuple)) or len(origin) != 3:
+        raise MapFormatError(f"must be [x, y, yaw] (3 numbers), got {origin!r}", path=path, key="origin")
+    values = []
+    for v in origin:
+        if isinstance(v, str):
+            try:
+                v = float(v)
+            except ValueError:
+                pass
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise MapFormatError(f"must be [x, y, yaw] (3 finite numbers), got {origin!r}", path=path, key="origin")
+        values.append(float(v))
+    ox, oy, yaw = values
+    if abs(yaw) > MAX_YAW_RAD:
+        raise MapFormatError(
+            f"yaw {yaw:g} rad is not supported: gridnav's world coordinates are not rotated; "
+            "rotate the image and set yaw to 0", path=path, key="origin",
+        )
+
+    negate = doc["negate"]
+    if isinstance(negate, str) and negate.strip() in ("0", "1"):
+        negate = int(negate)
+    if not (isinstance(negate, bool) or (isinstance(negate, int) and negate in (0, 1))):
+        raise MapFormatError(f"must be 0 or 1 (or false/true), got {negate!r}", path=path, key="negate")
+
+    occupied = _number(doc, "occupied_thresh", path, "a number in [0, 1]")
+    free = _number(doc, "free_thresh", path, "a number in [0, 1]")
+    for key, value in (("occupied_thresh", occupied), ("free_thresh", free)):
+        if not 0 <= value <= 1:
+            raise MapFormatError(f"must be in [0, 1], got {doc[key]!r}", path=path, key=key)
+    if free >= occupied:
+        raise MapFormatError(
+            f"free_thresh {free:g} must be smaller than occupied_thresh {occupied:g}", path=path, key="free_thresh"
+        )
+
+    mode = doc.get("mode", "trinary")
+    if mode is None:
+        mode = "trinary"
+    if mode not in MAP_MODES:
+        raise MapFormatError(f"unknown mode {mode!r}; valid values: {', '.join(MAP_MODES)}", path=path, key="mode")
+
+    return MapMetadata(path, image_path, resolution, (ox, oy), yaw, bool(negate), occupied, free, mode)
+
+
+def occupancy_values(rgb: np.ndarray, alpha: np.ndarray | None, max_value: float, meta: MapMetadata) -> np.ndarray:
+    """The nav_msgs/OccupancyGrid value (-1, 0..100) of every pixel, row 0 = top of the image.
+
+    ``rgb`` is (rows, cols, 3), ``alpha`` (rows, cols) or None, both in units
+    of ``max_value`` (full intensity), as :func:`gridnav.io.image.read_pixels`
+    gives them. The arithmetic follows map_io.cpp step by step.
+    """
+    channels = rgb.sum(axis=2)
+    count = 3
+    if meta.mode == "trinary" and alpha is not None:
+        channels = channels + alpha  # Nav2 averages alpha in as a fourth channel in trinary mode
+        count = 4
+    shade = (channels / count) / max_value
+    occ = shade if meta.negate else 1.0 - shade
+    values = np.empty(shade.shape, dtype=np.int8)
+    if meta.mode == "raw":
+        level = np.floor(shade * 255 + 0.5)  # std::round of a value >= 0
+        inside = (level >= OCC_FREE) & (level <= OCC_OCCUPIED)
+        values[:] = OCC_UNKNOWN
+        values[inside] = level[inside].astype(np.int8)
+        return values
+    occupied = meta.occupied_thresh < occ
+    free = occ < meta.free_thresh
+    if meta.mode == "trinary":
+        values[:] = OCC_UNKNOWN
+    else:  # scale
+        between = np.rint((occ - meta.free_thresh) / (meta.occupied_thresh - meta.free_thresh) * 100.0)
+        values[:] = np.clip(between, OCC_FREE, OCC_OCCUPIED).astype(np.int8)
+    values[free] = OCC_FREE
+    values[occupied] = OCC_OCCUPIED
+    if meta.mode == "scale" and alpha is not None:
+        values[alpha != max_value] = OCC_UNKNOWN
+    return values
+
+
+def load_ros_map(path: str | Path, *, unknown: str = "blocked") -> Grid:
+    """Load a map_server map (``.yaml`` + image) as a :class:`gridnav.Grid` with metres.
+
+    ``unknown`` is ``"blocked"`` (default: the safe choice for a robot) or
+    ``"free"``; the unknown cells are in ``grid.unknown`` either way. The grid's
+    ``resolution`` and ``origin`` come from the yaml; ``grid.world_to_cell``
+    then converts map-frame metres.
+
+    >>> import os, tempfile
+    >>> from PIL import Image
+    >>> folder = tempfile.mkdtemp()
+    >>> Image.fromarray(np.array([[254, 0, 205]], dtype=np.uint8)).save(os.path.join(folder, "m.pgm"))
+    >>> with open(os.path.join(folder, "m.yaml"), "w") as f:
+    ...     _ = f.write("image: m.pgm\\nresolution: 0.05\\norigin: [-1, 2, 0]\\nnegate: 0\\n"
+    ...                 "occupied_thresh: 0.65\\nfree_thresh: 0.196\\n")
+    >>> grid = load_ros_map(os.path.join(folder, "m.yaml"))
+    >>> grid.blocked.tolist(), grid.unknown.tolist(), grid.origin
+    ([[False, True, True]], [[False, False, True]], (-1.0, 2.0))
+    """
+    if unknown not in UNKNOWN_POLICIES:
+        from ..errors import UnknownOptionError
+
+        raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
+    meta = read_map_yaml(path)
+    pixels = read_pixels(meta.image_path, yaml_path=meta.yaml_path, key="image")
+    values = occupancy_values(pixels.rgb, pixels.alpha, pixels.max_value, meta)
+    unknown_mask = values == OCC_UNKNOWN
+    occupied = values >= OCC_OCCUPIED
+    blocked = blocked_with_unknown(occupied, unknown_mask, unknown, meta.yaml_path)
+    return Grid(blocked, resolution=meta.resolution, origin=meta.origin, unknown=unknown_mask, source=meta.yaml_path)
+
+
+def map_reader(path: str | Path, **options: Any) -> Grid:
+    """The ``load_map`` entry for ``.yaml``/``.yml``: accepts ``unknown=`` only."""
+    extra = sorted(set(options) - {"unknown"})
+    if extra:
+        raise MapFormatError(f"options {extra} do not apply to map_server maps; valid: unknown", path=path)
+    return load_ros_map(path, **options)
