@@ -21,6 +21,7 @@ from .io import Scenario, load_map, load_scenarios
 from .options import ALGORITHMS, PlanOptions
 from .planner import Planner, plan
 from .result import PlanResult, PlanStatus, SearchTrace
+from .robot import WorldPlan, WorldPlanner, inflate, plan_world
 
 __version__ = "0.1.0"
 
@@ -43,4 +44,8 @@ __all__ = [
     "OutOfBoundsError",
     "InvalidGridError",
     "MapFormatError",
+    "inflate",
+    "plan_world",
+    "WorldPlanner",
+    "WorldPlan",
 ]
