@@ -9,6 +9,7 @@ without a path (status NO_PATH, START_BLOCKED, GOAL_BLOCKED or LIMIT_REACHED),
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,30 @@ class CellType(click.ParamType):
 CELL = CellType()
 
 
+class PointType(click.ParamType):
+    """``X,Y`` in metres -> (x, y)."""
+
+    name = "X,Y"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[float, float]:
+        if isinstance(value, tuple):
+            return value
+        parts = str(value).replace(" ", "").split(",")
+        try:
+            if len(parts) != 2:
+                raise ValueError
+            x, y = float(parts[0]), float(parts[1])
+            if not (math.isfinite(x) and math.isfinite(y)):
+                raise ValueError
+            return x, y
+        except ValueError:
+            self.fail(f"{value!r} is not a point; write it as X,Y in metres, e.g. -1.5,0.25", param, ctx)
+
+
+POINT = PointType()
+OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
+
+
 def _backend_names() -> list[str]:
     from .backends import BACKENDS
 
@@ -66,7 +91,7 @@ def _check_writable(path: Path | None, what: str) -> None:
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(package_name="gridnav")
 def cli() -> None:
-    """Path planning on occupancy-grid maps (Moving AI .map, ASCII grids).
+    """Path planning on occupancy-grid maps (Moving AI .map, ASCII grids, ROS map_server .yaml, images).
 
     Exit codes: 0 found, 3 no path (or start/goal blocked, limit reached),
     2 bad input, 1 internal error.
@@ -75,8 +100,23 @@ def cli() -> None:
 
 @cli.command("plan")
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--start", type=CELL, required=True, help="Start cell as ROW,COL.")
-@click.option("--goal", type=CELL, required=True, help="Goal cell as ROW,COL.")
+@click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
+@click.option("--goal", type=CELL, default=None, help="Goal cell as ROW,COL (with --start).")
+@click.option("--start-xy", type=POINT, default=None, help="Start in map metres as X,Y (with --goal-xy, --robot-radius).")
+@click.option("--goal-xy", type=POINT, default=None, help="Goal in map metres as X,Y.")
+@click.option("--robot-radius", type=click.FloatRange(min=0), default=None,
+              help="Robot radius in metres: cells closer than this to a blocked cell are blocked (0 = a point).")
+@click.option("--goal-tolerance", type=click.FloatRange(min=0), default=None,
+              help="Metres: a blocked or unreachable goal moves to the nearest reachable free cell this close.")
+@click.option("--start-escape", type=click.FloatRange(min=0), default=None,
+              help="Metres: a start inside the inflated zone moves to the nearest safe cell this close.")
+@click.option("--inflation-radius", type=click.FloatRange(min=0), default=None,
+              help="Metres: give cells this close to walls Nav2-style costs so paths keep away.")
+@click.option("--cost-scaling", type=click.FloatRange(min=0), default=3.0, show_default=True,
+              help="Decay rate (1/m) of the inflation costs.")
+@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
+              help="How unknown cells of a ROS map or image plan [default: blocked].")
+@click.option("--simplify", is_flag=True, help="Keep only the turns and the ends as waypoints.")
 @click.option("--algorithm", type=click.Choice(list(ALGORITHMS)), default="astar", show_default=True)
 @click.option("--heuristic", type=click.Choice(heuristic_names()), default="octile", show_default=True,
               help="complex_diagonal is the paper's name for octile.")
@@ -88,18 +128,45 @@ def cli() -> None:
 @click.option("--max-expansions", type=click.IntRange(min=0), default=None, help="Stop after this many expansions.")
 @click.option("--time-limit", "time_limit_s", type=click.FloatRange(min=0), default=None, help="Stop after this many seconds.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Also write the JSON result to FILE.")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
+                   ".yaml nav_msgs/Path).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
-def plan_command(map_path: Path, start, goal, algorithm, heuristic, neighborhood, corner_cutting, weight, backend,
-                 max_expansions, time_limit_s, as_json, out, plot) -> int:
-    """Plan a path on MAP from --start to --goal."""
+def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
+                 inflation_radius, cost_scaling, unknown, simplify, algorithm, heuristic, neighborhood, corner_cutting,
+                 weight, backend, max_expansions, time_limit_s, as_json, out, plot) -> int:
+    """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
     from .io import load_map
     from .io.atomic import atomic_write_text
     from .planner import Planner
 
+    cell_form = start is not None or goal is not None
+    world_form = start_xy is not None or goal_xy is not None
+    if cell_form == world_form or (cell_form and (start is None or goal is None)) or (
+        world_form and (start_xy is None or goal_xy is None)
+    ):
+        raise click.UsageError("give either --start R,C and --goal R,C, or --start-xy X,Y and --goal-xy X,Y")
+    robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
+                     "--inflation-radius": inflation_radius}
+    if world_form:
+        if robot_radius is None:
+            raise click.UsageError("--start-xy/--goal-xy need --robot-radius R in metres (0 for a point robot)")
+        if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
+            raise click.BadParameter(f"{str(out)!r} must end in {', '.join(OUT_SUFFIXES)}", param_hint="--out")
+        _check_writable(out, "--out")
+        _check_writable(plot, "--plot")
+        return _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
+                           cost_scaling, unknown, simplify, as_json, out, plot,
+                           dict(algorithm=algorithm, heuristic=heuristic, neighborhood=int(neighborhood),
+                                corner_cutting=corner_cutting, weight=weight, backend=backend,
+                                max_expansions=max_expansions, time_limit_s=time_limit_s))
+    given = [name for name, value in robot_options.items() if value is not None]
+    if given:
+        raise click.UsageError(f"{', '.join(given)} apply to --start-xy/--goal-xy (metres), not to cells")
+
     _check_writable(out, "--out")
     _check_writable(plot, "--plot")
-    grid = load_map(map_path)
+    grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
     planner = Planner(grid, algorithm=algorithm, heuristic=heuristic, neighborhood=int(neighborhood),
                       corner_cutting=corner_cutting, weight=weight, backend=backend,
                       max_expansions=max_expansions, time_limit_s=time_limit_s)
@@ -119,6 +186,44 @@ def plan_command(map_path: Path, start, goal, algorithm, heuristic, neighborhood
     return EXIT_OK if result else EXIT_NO_PATH
 
 
+def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
+                cost_scaling, unknown, simplify, as_json, out, plot, plan_options) -> int:
+    from .robot import WorldPlanner
+    from .io.atomic import atomic_write_text
+
+    planner = WorldPlanner(map_path, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
+                           cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
+    route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
+                         simplify=simplify)
+    record = route.to_dict()
+    if as_json:
+        click.echo(json.dumps(record))
+    else:
+        click.echo(_summary(route.result))
+        if route:
+            click.echo(f"length_m    {route.length_m:.6g}")
+            click.echo(f"waypoints   {len(route.waypoints)}")
+        for key, text in (("start_escaped", "start moved"), ("goal_adjusted", "goal moved")):
+            if route.info.get(key):
+                moved = route.info["start_moved_m" if key == "start_escaped" else "goal_offset_m"]
+                cell = route.info["start_cell" if key == "start_escaped" else "goal_cell"]
+                click.echo(f"{text:<11} {moved:.3f} m to cell {tuple(cell)}")
+        if route.info.get("reason"):
+            click.echo(f"reason      {route.info['reason']}")
+    if out is not None:
+        from .io.paths import format_path
+
+        atomic_write_text(out, format_path(route, out.suffix.lower()))
+    if plot is not None:
+        from .viz import plot_world_plan, save_figure
+
+        title = f"robot radius {robot_radius:g} m: {route.status.value}"
+        if route:
+            title += f", {route.length_m:.2f} m"
+        save_figure(plot_world_plan(route, title=title), plot)
+    return EXIT_OK if route else EXIT_NO_PATH
+
+
 def _summary(result) -> str:
     lines = [f"status      {result.status.value}"]
     if result:
@@ -132,11 +237,13 @@ def _summary(result) -> str:
 @cli.command("info")
 @click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the facts as one JSON object.")
-def info_command(map_path: Path, as_json: bool) -> int:
-    """Show a map's size and cell counts."""
+@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
+              help="How unknown cells of a ROS map or image count [default: blocked].")
+def info_command(map_path: Path, as_json: bool, unknown: str | None) -> int:
+    """Show a map's size, resolution, origin and free/occupied/unknown cell counts."""
     from .io import load_map
 
-    grid = load_map(map_path)
+    grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
     facts: dict[str, Any] = {
         "path": str(map_path),
         "rows": grid.rows,
@@ -147,6 +254,11 @@ def info_command(map_path: Path, as_json: bool) -> int:
         "resolution": grid.resolution,
         "origin": None if grid.origin is None else list(grid.origin),
     }
+    if grid.unknown is not None:  # maps that know unknown cells: blocked = occupied (+ unknown when planned blocked)
+        facts["occupied"] = int((grid.blocked & ~grid.unknown).sum())
+    if grid.resolution is not None:
+        facts["width_m"] = round(grid.cols * grid.resolution, 9)
+        facts["height_m"] = round(grid.rows * grid.resolution, 9)
     if as_json:
         click.echo(json.dumps(facts))
     else:

@@ -17,7 +17,7 @@ from .result import PlanResult
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["plot_plan", "save_figure", "COLORS"]
+__all__ = ["plot_plan", "plot_world_plan", "save_figure", "COLORS"]
 
 COLORS = {
     "free": "#ffffff",
@@ -29,6 +29,8 @@ COLORS = {
     "start": "#e00000",
     "goal": "#00a000",
     "grid_line": "#b0b0b0",
+    "map_unknown": "#cdcdcd",  # map_saver's grey 205
+    "inflated": "#f0a030",
 }
 
 
@@ -98,6 +100,67 @@ def plot_plan(
     ax.set_xlim(-0.5, grid.cols - 0.5)
     ax.set_ylim(grid.rows - 0.5, -0.5)
     ax.set_aspect("equal")
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_world_plan(
+    route: Any,
+    ax: "Axes | None" = None,
+    *,
+    title: str | None = None,
+    inflated_alpha: float = 0.45,
+    crop_to_known: bool = False,
+) -> "Axes":
+    """Draw a :class:`gridnav.WorldPlan` in metres: the map as its image looks, the robot's zone, the path.
+
+    Free cells are white, occupied black and unknown grey, as map_saver writes
+    them; the cells blocked only by the robot's radius are shaded orange
+    (``inflated_alpha`` is the shade's opacity); the path is a red line from the
+    start (red star) to the goal (green star). Axes are map-frame x, y in metres.
+    ``crop_to_known=True`` shows only the part of the map that is not unknown
+    (a SLAM map is often mostly unknown), with a margin of 10 cells.
+    """
+    from matplotlib.colors import to_rgb
+
+    plt = _pyplot()
+    grid, base = route.grid, route.map
+    res = grid.resolution
+    ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    if ax is None:
+        longest = max(grid.shape)
+        _, ax = plt.subplots(figsize=(7 * grid.cols / longest + 0.8, 7 * grid.rows / longest + 0.6))
+    image = np.ones(grid.shape + (3,))
+    unknown = base.unknown if base.unknown is not None else np.zeros(grid.shape, dtype=bool)
+    image[unknown] = to_rgb(COLORS["map_unknown"])
+    image[base.blocked & ~unknown] = to_rgb(COLORS["blocked"])
+    zone = grid.blocked & ~base.blocked
+    image[zone] = (1 - inflated_alpha) * image[zone] + inflated_alpha * np.array(to_rgb(COLORS["inflated"]))
+    extent = (ox, ox + grid.cols * res, oy, oy + grid.rows * res)
+    ax.imshow(image, interpolation="nearest", origin="upper", extent=extent)
+    points = route.waypoints
+    if len(points):
+        ax.plot(points[:, 0], points[:, 1], color=COLORS["path"], linewidth=1.8)
+    star = 14
+    start, goal = route.info.get("start_xy"), route.info.get("goal_xy")
+    if start is not None:
+        ax.plot(*start, marker="*", color=COLORS["start"], markersize=star, markeredgecolor="black", linestyle="none")
+    if goal is not None:
+        ax.plot(*goal, marker="*", color=COLORS["goal"], markersize=star, markeredgecolor="black", linestyle="none")
+    xlim, ylim = (extent[0], extent[1]), (extent[2], extent[3])
+    if crop_to_known and (~unknown).any():
+        rows, cols = np.nonzero(~unknown)
+        margin = 10
+        c0, c1 = max(cols.min() - margin, 0), min(cols.max() + 1 + margin, grid.cols)
+        r0, r1 = max(rows.min() - margin, 0), min(rows.max() + 1 + margin, grid.rows)
+        xlim = (ox + c0 * res, ox + c1 * res)
+        ylim = (oy + (grid.rows - r1) * res, oy + (grid.rows - r0) * res)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     if title:
         ax.set_title(title)
     return ax

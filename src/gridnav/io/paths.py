@@ -1,0 +1,66 @@
+"""Writing a plan in metres for a robot: JSON, CSV waypoints, or a nav_msgs/Path as YAML.
+
+* ``.json``: the record of ``gridnav plan --json`` (core keys, ``info``,
+  ``waypoints`` as ``[[x, y], ...]`` metres, ``length_m``).
+* ``.csv``: a header ``x,y`` and one waypoint per line, in metres.
+* ``.yaml`` / ``.yml``: shaped like a ROS ``nav_msgs/Path``: ``header.frame_id:
+  map`` and ``poses``, each a ``geometry_msgs/PoseStamped`` with the waypoint
+  as ``pose.position`` (z = 0) and the identity orientation; plus the plan's
+  ``status`` and ``length_m`` beside them.
+
+A plan without a path writes no waypoints (an empty CSV body, ``poses: []``).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import TYPE_CHECKING
+
+from ..errors import InvalidRequestError
+
+if TYPE_CHECKING:
+    from ..robot import WorldPlan
+
+__all__ = ["PATH_FORMATS", "format_path"]
+
+PATH_FORMATS = {".json": "JSON record", ".csv": "x,y waypoints", ".yaml": "nav_msgs/Path", ".yml": "nav_msgs/Path"}
+
+
+def format_path(route: "WorldPlan", suffix: str) -> str:
+    """The text of ``route`` in the format named by a file ``suffix`` (see the module docstring).
+
+    >>> import numpy as np, gridnav
+    >>> route = gridnav.plan_world(gridnav.Grid(np.zeros((2, 3), dtype=bool), resolution=0.5),
+    ...                            (0.25, 0.25), (1.25, 0.25), robot_radius_m=0.0)
+    >>> print(format_path(route, ".csv"), end="")
+    x,y
+    0.25,0.25
+    0.75,0.25
+    1.25,0.25
+    """
+    suffix = suffix.lower()
+    if suffix == ".json":
+        return json.dumps(route.to_dict(), indent=2) + "\n"
+    if suffix == ".csv":
+        return "x,y\n" + "".join(f"{x!r},{y!r}\n" for x, y in route.waypoints.tolist())
+    if suffix in (".yaml", ".yml"):
+        import yaml
+
+        poses = [
+            {
+                "header": {"frame_id": "map"},
+                "pose": {
+                    "position": {"x": x, "y": y, "z": 0.0},
+                    "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0},
+                },
+            }
+            for x, y in route.waypoints.tolist()
+        ]
+        document = {
+            "header": {"frame_id": "map"},
+            "poses": poses,
+            "status": route.status.value,
+            "length_m": None if not route else float(route.length_m),
+        }
+        return yaml.safe_dump(document, sort_keys=False)
+    raise InvalidRequestError(f"cannot write a path as {suffix!r}; use one of {', '.join(PATH_FORMATS)}")
