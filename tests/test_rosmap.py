@@ -1,0 +1,327 @@
+"""map_server maps and plain images: the loader against an independent reading of the files."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from PIL import Image
+
+import gridnav
+from gridnav.io.rosmap import read_map_yaml
+
+# Published in ../shared/data/ros/SOURCES.md (computed there from the images, not by gridnav).
+PUBLISHED_COUNTS = {
+    "turtlebot3_world/map.yaml": (7939, 795, 138722),
+    "nav2_depot/depot.yaml": (179481, 5947, 0),
+}
+
+
+def read_pgm_p5(path: Path) -> np.ndarray:
+    """A P5 (binary 8-bit) PGM read by the Netpbm rules, without Pillow."""
+    data = path.read_bytes()
+    assert data[:2] == b"P5"
+    fields, i = [], 2
+    while len(fields) < 3:
+        while data[i : i + 1].isspace():
+            i += 1
+        if data[i : i + 1] == b"#":
+            while data[i : i + 1] not in (b"\n", b"\r"):
+                i += 1
+            continue
+        j = i
+        while not data[j : j + 1].isspace():
+            j += 1
+        fields.append(int(data[i:j]))
+        i = j
+    width, height, maxval = fields
+    assert maxval == 255
+    raster = np.frombuffer(data[i + 1 : i + 1 + width * height], dtype=np.uint8)
+    return raster.reshape(height, width)
+
+
+def map_server_trinary(pixels: np.ndarray, doc: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """free, occupied, unknown masks by the rule p = (255 - v) / 255 (negate 0)."""
+    assert doc.get("negate", 0) == 0 and doc.get("mode", "trinary") == "trinary"
+    p = (255.0 - pixels) / 255.0
+    occupied = p > doc["occupied_thresh"]
+    free = p < doc["free_thresh"]
+    return free, occupied, ~free & ~occupied
+
+
+@pytest.mark.parametrize("name", sorted(PUBLISHED_COUNTS))
+def test_real_maps_match_an_independent_reading(ros_dir, name):
+    yaml_path = ros_dir / name
+    doc = yaml.safe_load(yaml_path.read_text())
+    pixels = read_pgm_p5(yaml_path.parent / doc["image"])
+    free, occupied, unknown = map_server_trinary(pixels, doc)
+    assert (int(free.sum()), int(occupied.sum()), int(unknown.sum())) == PUBLISHED_COUNTS[name]
+
+    grid = gridnav.load_map(yaml_path)
+    assert grid.shape == pixels.shape
+    np.testing.assert_array_equal(grid.unknown, unknown)
+    np.testing.assert_array_equal(grid.blocked, occupied | unknown)
+    assert grid.resolution == doc["resolution"]
+    assert grid.origin == tuple(float(v) for v in doc["origin"][:2])
+
+    as_free = gridnav.load_map(yaml_path, unknown="free")
+    np.testing.assert_array_equal(as_free.blocked, occupied)
+    np.testing.assert_array_equal(as_free.unknown, unknown)
+
+
+def test_depot_grey_205_is_free_and_turtlebot_grey_205_is_unknown(ros_dir):
+    depot = gridnav.load_map(ros_dir / "nav2_depot" / "depot.yaml")
+    pixels = read_pgm_p5(ros_dir / "nav2_depot" / "depot.pgm")
+    assert (pixels == 205).any()
+    assert not depot.blocked[pixels == 205].any()
+    tb3 = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")
+    tb3_pixels = read_pgm_p5(ros_dir / "turtlebot3_world" / "map.pgm")
+    assert tb3.unknown[tb3_pixels == 205].all()
+
+
+# ------------------------------------------------------------ synthetic maps
+def write_map(folder: Path, pixels: np.ndarray, *, image: str = "m.png", mode_line: str = "", **keys) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    img_path = folder / image
+    img_path.parent.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(pixels).save(img_path)
+    doc = {"image": image, "resolution": 0.1, "origin": [0.0, 0.0, 0.0], "negate": 0,
+           "occupied_thresh": 0.65, "free_thresh": 0.196}
+    doc.update(keys)
+    text = yaml.safe_dump(doc) + mode_line
+    yaml_path = folder / "m.yaml"
+    yaml_path.write_text(text)
+    return yaml_path
+
+
+def occupancy(yaml_path: Path) -> np.ndarray:
+    from gridnav.io.image import read_pixels
+    from gridnav.io.rosmap import occupancy_values
+
+    meta = read_map_yaml(yaml_path)
+    px = read_pixels(meta.image_path, yaml_path=yaml_path)
+    return occupancy_values(px.rgb, px.alpha, px.max_value, meta)
+
+
+def test_trinary_thresholds_are_strict_and_negate_flips(tmp_path):
+    # occ = 1 - v/255: v=89 -> 0.651 (> 0.65 occupied), v=90 -> 0.647 (unknown), v=205 -> 0.19608 (unknown),
+    # v=206 -> 0.192 (free)
+    values = np.array([[89, 90, 205, 206, 0, 255]], dtype=np.uint8)
+    path = write_map(tmp_path, values)
+    assert occupancy(path).tolist() == [[100, -1, -1, 0, 100, 0]]
+    negated = write_map(tmp_path, values, negate=1)
+    # negate: occ = v/255: 89 -> 0.349 unknown, 206 -> 0.808 occupied, 0 -> free, 255 -> occupied
+    assert occupancy(negated).tolist() == [[-1, -1, 100, 100, 0, 100]]
+
+
+def test_scale_mode_interpolates_and_alpha_below_255_is_unknown(tmp_path):
+    grey = np.array([[150, 150, 255, 0]], dtype=np.uint8)
+    alpha = np.array([[255, 254, 255, 255]], dtype=np.uint8)
+    rgba = np.stack([grey, grey, grey, alpha], axis=2)
+    path = write_map(tmp_path, rgba, mode="scale", free_thresh=0.25)
+    occ = 1 - 150 / 255
+    expected_mid = int(np.rint((occ - 0.25) / (0.65 - 0.25) * 100))
+    assert occupancy(path).tolist() == [[expected_mid, -1, 0, 100]]
+    grid = gridnav.load_map(path)
+    assert grid.unknown.tolist() == [[False, True, False, False]]
+    assert grid.blocked.tolist() == [[False, True, False, True]]  # between-threshold values plan as free
+
+
+def test_trinary_rgba_averages_alpha_in_like_nav2(tmp_path):
+    # Nav2 trinary: shade = (r + g + b + alpha) / 4 / 255. White fully transparent -> shade 0.75, occ 0.25.
+    px = np.array([[[255, 255, 255, 0], [255, 255, 255, 255], [0, 0, 0, 0], [255, 0, 0, 255]]], dtype=np.uint8)
+    path = write_map(tmp_path, px)
+    # occ: 0.25 (unknown), 0 (free), 1 (occupied), 1 - (255 + 255)/4/255 = 0.5 (unknown)
+    assert occupancy(path).tolist() == [[-1, 0, 100, -1]]
+
+
+def test_rgb_uses_the_mean_of_the_three_channels(tmp_path):
+    px = np.array([[[255, 255, 0], [0, 0, 255]]], dtype=np.uint8)  # means 170 (occ 0.333), 85 (occ 0.667)
+    assert occupancy(write_map(tmp_path, px)).tolist() == [[-1, 100]]
+
+
+def test_raw_mode_keeps_0_to_100_and_ignores_negate(tmp_path):
+    px = np.array([[0, 37, 100, 101, 255]], dtype=np.uint8)
+    assert occupancy(write_map(tmp_path, px, mode="raw", negate=1)).tolist() == [[0, 37, 100, -1, -1]]
+
+
+def test_sixteen_bit_pgm(tmp_path):
+    values = np.array([[0, 65535, 52685]], dtype=np.uint16)  # 52685 = 205 * 257
+    img = tmp_path / "m.pgm"
+    img.write_bytes(b"P5\n3 1\n65535\n" + values.astype(">u2").tobytes())
+    path = write_map(tmp_path, np.zeros((1, 1), dtype=np.uint8), image="unused.png")
+    doc = yaml.safe_load(path.read_text())
+    doc["image"] = "m.pgm"
+    path.write_text(yaml.safe_dump(doc))
+    assert occupancy(path).tolist() == [[100, 0, -1]]
+
+
+def test_image_path_relative_to_the_yaml_or_absolute(tmp_path, monkeypatch):
+    px = np.array([[0, 255]], dtype=np.uint8)
+    rel = write_map(tmp_path / "maps", px, image="images/m.pgm")
+    monkeypatch.chdir(tmp_path)  # the working directory must not matter
+    assert gridnav.load_map(rel).blocked.tolist() == [[True, False]]
+    absolute = write_map(tmp_path / "other", px, image=str(tmp_path / "maps" / "images" / "m.pgm"))
+    assert not (tmp_path / "other" / "images").exists()
+    assert gridnav.load_map(absolute).blocked.tolist() == [[True, False]]
+
+
+def test_image_row_zero_is_the_top_and_origin_is_the_lower_left_corner(tmp_path):
+    px = np.full((3, 4), 255, dtype=np.uint8)
+    px[0, 3] = 0  # top-right pixel
+    path = write_map(tmp_path, px, origin=[-1.0, 2.0, 0.0], resolution=0.5)
+    grid = gridnav.load_map(path)
+    assert grid.blocked[0, 3]
+    assert grid.world_to_cell(-1.0, 2.0) == (2, 0)  # the lower-left corner is in the bottom-left pixel
+    assert grid.world_to_cell(0.9, 3.4) == (0, 3)
+
+
+def test_plain_image_threshold_and_alpha(tmp_path):
+    px = np.array([[[0, 0, 0, 255], [200, 200, 200, 255], [255, 255, 255, 100], [90, 90, 90, 255]]], dtype=np.uint8)
+    Image.fromarray(px).save(tmp_path / "maze.png")
+    grid = gridnav.load_map(tmp_path / "maze.png", threshold=0.4)
+    assert grid.blocked.tolist() == [[True, False, True, True]]
+    assert grid.unknown.tolist() == [[False, False, True, False]]
+    assert gridnav.load_map(tmp_path / "maze.png", threshold=0.3, unknown="free").blocked.tolist() == [
+        [True, False, False, False]
+    ]
+    with pytest.raises(gridnav.MapFormatError, match="threshold"):
+        gridnav.load_map(tmp_path / "maze.png", threshold=0)
+
+
+# ------------------------------------------------------------------ bad input
+GOOD = ("image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+
+
+def good_image(folder: Path) -> None:
+    Image.fromarray(np.full((4, 4), 254, dtype=np.uint8)).save(folder / "m.pgm")
+
+
+def _replace(text: str, key: str, value: str | None) -> str:
+    lines = [line for line in text.splitlines() if not line.startswith(f"{key}:")]
+    if value is not None:
+        lines.append(f"{key}: {value}")
+    return "\n".join(lines) + "\n"
+
+
+BAD_YAMLS = {
+    "missing image key": (_replace(GOOD, "image", None), "image"),
+    "missing resolution": (_replace(GOOD, "resolution", None), "resolution"),
+    "missing origin": (_replace(GOOD, "origin", None), "origin"),
+    "missing negate": (_replace(GOOD, "negate", None), "negate"),
+    "missing occupied_thresh": (_replace(GOOD, "occupied_thresh", None), "occupied_thresh"),
+    "missing free_thresh": (_replace(GOOD, "free_thresh", None), "free_thresh"),
+    "zero resolution": (_replace(GOOD, "resolution", "0"), "resolution"),
+    "negative resolution": (_replace(GOOD, "resolution", "-0.05"), "resolution"),
+    "text resolution": (_replace(GOOD, "resolution", "fine"), "resolution"),
+    "occupied above 1": (_replace(GOOD, "occupied_thresh", "1.5"), "occupied_thresh"),
+    "free below 0": (_replace(GOOD, "free_thresh", "-0.1"), "free_thresh"),
+    "free >= occupied": (_replace(GOOD, "free_thresh", "0.65"), "free_thresh"),
+    "unknown mode": (GOOD + "mode: ternary\n", "mode"),
+    "origin of two": (_replace(GOOD, "origin", "[0, 0]"), "origin"),
+    "rotated origin": (_replace(GOOD, "origin", "[0, 0, 0.5]"), "origin"),
+    "negate 2": (_replace(GOOD, "negate", "2"), "negate"),
+    "missing image file": (_replace(GOOD, "image", "nowhere.pgm"), "image"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_YAMLS))
+def test_bad_yaml_names_file_and_key(tmp_path, case):
+    text, key = BAD_YAMLS[case]
+    good_image(tmp_path)
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    with pytest.raises(gridnav.MapFormatError) as info:
+        gridnav.load_map(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: key '{key}': ")
+    assert "\n" not in message
+    assert info.value.key == key
+
+
+@pytest.mark.parametrize("text", ["- a\n- b\n", "just a string\n", "", "42\n"])
+def test_yaml_that_is_not_a_mapping(tmp_path, text):
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    with pytest.raises(gridnav.MapFormatError, match="not a mapping") as info:
+        gridnav.load_map(path)
+    assert str(info.value).startswith(str(path))
+
+
+def test_invalid_yaml_syntax_names_the_line(tmp_path):
+    path = tmp_path / "m.yaml"
+    path.write_text("image: m.pgm\nresolution: [0.05\n")
+    with pytest.raises(gridnav.MapFormatError, match="not valid YAML") as info:
+        gridnav.load_map(path)
+    assert info.value.line is not None
+
+
+def test_yaml_is_read_with_a_safe_loader(tmp_path):
+    path = tmp_path / "m.yaml"
+    path.write_text("!!python/object/apply:os.system ['echo unsafe']\n")
+    with pytest.raises(gridnav.MapFormatError, match="not valid YAML"):
+        gridnav.load_map(path)
+
+
+def _png_chunk(kind: bytes, body: bytes) -> bytes:
+    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+
+def png_header_only(width: int, height: int) -> bytes:
+    """A PNG that claims width x height grey pixels and holds almost no data."""
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    idat = zlib.compress(b"\x00" * 16)
+    return b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", ihdr) + _png_chunk(b"IDAT", idat) + _png_chunk(b"IEND", b"")
+
+
+def _truncated_pgm() -> bytes:
+    return b"P5\n100 100\n255\n" + b"\xfe" * 500
+
+
+BAD_IMAGES = {
+    "truncated pgm": _truncated_pgm,
+    "truncated png": lambda: png_header_only(64, 64),
+    "corrupt bytes": lambda: b"this is not an image at all" * 10,
+    "empty file": lambda: b"",
+    "bomb above twice the limit": lambda: png_header_only(30000, 30000),
+    "bomb above the limit": lambda: b"P5\n10000 10000\n255\n",
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_IMAGES))
+def test_bad_image_is_a_map_format_error_naming_the_yaml_key(tmp_path, case):
+    image = tmp_path / "m.pgm"
+    image.write_bytes(BAD_IMAGES[case]())
+    path = tmp_path / "m.yaml"
+    path.write_text(GOOD)
+    with pytest.raises(gridnav.MapFormatError) as info:
+        gridnav.load_map(path)
+    message = str(info.value)
+    assert message.startswith(f"{path}: key 'image': image {str(image)!r}: ")
+    assert "\n" not in message
+    if case.startswith("bomb"):
+        assert "decompression bomb" in message
+
+
+def test_decompression_bomb_limit_stays_on():
+    assert Image.MAX_IMAGE_PIXELS is not None and Image.MAX_IMAGE_PIXELS < 10000 * 10000
+
+
+def test_plain_image_errors_name_the_image(tmp_path):
+    path = tmp_path / "maze.png"
+    path.write_bytes(png_header_only(64, 64))
+    with pytest.raises(gridnav.MapFormatError) as info:
+        gridnav.load_map(path)
+    assert str(info.value).startswith(f"{path}: truncated or corrupt image")
+
+
+def test_unknown_policy_name_is_checked(tmp_path):
+    good_image(tmp_path)
+    (tmp_path / "m.yaml").write_text(GOOD)
+    with pytest.raises(gridnav.UnknownOptionError, match="blocked, free"):
+        gridnav.load_map(tmp_path / "m.yaml", unknown="maybe")
