@@ -13,44 +13,13 @@ from PIL import Image
 
 import gridnav
 from gridnav.io.rosmap import read_map_yaml
+from mapserver_oracle import map_server_trinary, read_pgm_p5
 
 # Published in ../shared/data/ros/SOURCES.md (computed there from the images, not by gridnav).
 PUBLISHED_COUNTS = {
     "turtlebot3_world/map.yaml": (7939, 795, 138722),
     "nav2_depot/depot.yaml": (179481, 5947, 0),
 }
-
-
-def read_pgm_p5(path: Path) -> np.ndarray:
-    """A P5 (binary 8-bit) PGM read by the Netpbm rules, without Pillow."""
-    data = path.read_bytes()
-    assert data[:2] == b"P5"
-    fields, i = [], 2
-    while len(fields) < 3:
-        while data[i : i + 1].isspace():
-            i += 1
-        if data[i : i + 1] == b"#":
-            while data[i : i + 1] not in (b"\n", b"\r"):
-                i += 1
-            continue
-        j = i
-        while not data[j : j + 1].isspace():
-            j += 1
-        fields.append(int(data[i:j]))
-        i = j
-    width, height, maxval = fields
-    assert maxval == 255
-    raster = np.frombuffer(data[i + 1 : i + 1 + width * height], dtype=np.uint8)
-    return raster.reshape(height, width)
-
-
-def map_server_trinary(pixels: np.ndarray, doc: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """free, occupied, unknown masks by the rule p = (255 - v) / 255 (negate 0)."""
-    assert doc.get("negate", 0) == 0 and doc.get("mode", "trinary") == "trinary"
-    p = (255.0 - pixels) / 255.0
-    occupied = p > doc["occupied_thresh"]
-    free = p < doc["free_thresh"]
-    return free, occupied, ~free & ~occupied
 
 
 @pytest.mark.parametrize("name", sorted(PUBLISHED_COUNTS))

@@ -59,7 +59,7 @@ from .planner import Planner
 from .result import PlanResult, PlanStatus
 
 __all__ = [
-    "inflate", "clearance_cells_squared", "reachable_mask", "simplify_path", "path_to_world",
+    "inflate", "clearance_cells_squared", "reachable_mask", "segment_cells", "simplify_path", "path_to_world",
     "WorldPlan", "WorldPlanner", "plan_world", "TIE_TOLERANCE",
 ]
 
@@ -204,8 +204,8 @@ def path_to_world(grid: Grid, path: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
-def _nearest(candidates: np.ndarray, grid: Grid, point: tuple[float, float], within_m: float) -> tuple[Cell, float] | None:
-    """The candidate cell whose centre is nearest ``point`` and at most ``within_m`` away (ties: lower row, col)."""
+def _within(candidates: np.ndarray, grid: Grid, point: tuple[float, float], within_m: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Candidate cells whose centre is at most ``within_m`` from ``point``, sorted by (distance, row, col)."""
     res = grid.resolution
     ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
     x, y = point
@@ -216,21 +216,59 @@ def _nearest(candidates: np.ndarray, grid: Grid, point: tuple[float, float], wit
     up0 = max(0, int(math.floor((y - reach - oy) / res)) - 1)  # type: ignore[operator]
     up1 = min(grid.rows, int(math.floor((y + reach - oy) / res)) + 2)  # type: ignore[operator]
     r0, r1 = grid.rows - up1, grid.rows - up0
+    empty = np.zeros(0, dtype=np.int64)
     if c0 >= c1 or r0 >= r1:
-        return None
+        return empty, empty, np.zeros(0)
     rows, cols = np.nonzero(candidates[r0:r1, c0:c1])
-    if not len(rows):
-        return None
-    rows += r0
-    cols += c0
+    rows = rows + r0
+    cols = cols + c0
     cx, cy = grid.cell_to_world(rows, cols)
     distance = np.hypot(cx - x, cy - y)
     ok = distance <= within_m
-    if not ok.any():
-        return None
     rows, cols, distance = rows[ok], cols[ok], distance[ok]
-    best = np.lexsort((cols, rows, distance))[0]
-    return (int(rows[best]), int(cols[best])), float(distance[best])
+    order = np.lexsort((cols, rows, distance))
+    return rows[order], cols[order], distance[order]
+
+
+def _nearest(candidates: np.ndarray, grid: Grid, point: tuple[float, float], within_m: float) -> tuple[Cell, float] | None:
+    """The candidate cell whose centre is nearest ``point`` and at most ``within_m`` away (ties: lower row, col)."""
+    rows, cols, distance = _within(candidates, grid, point, within_m)
+    if not len(rows):
+        return None
+    return (int(rows[0]), int(cols[0])), float(distance[0])
+
+
+def segment_cells(grid: Grid, a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
+    """Every cell whose closed square the segment from world point ``a`` to ``b`` touches, as (K, 2) ``(row, col)``.
+
+    Exact (column strip by column strip, no sampling) and conservative: a
+    segment through a corner touches all the cells that share it.
+
+    >>> g = Grid(np.zeros((3, 3), dtype=bool), resolution=1.0)
+    >>> segment_cells(g, (0.5, 0.5), (2.5, 2.5)).tolist()
+    [[2, 0], [1, 0], [2, 1], [1, 1], [0, 1], [1, 2], [0, 2]]
+    """
+    res = grid.resolution
+    ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    u0, v0 = (a[0] - ox) / res, (a[1] - oy) / res  # type: ignore[operator]
+    u1, v1 = (b[0] - ox) / res, (b[1] - oy) / res  # type: ignore[operator]
+    if u1 < u0:
+        u0, v0, u1, v1 = u1, v1, u0, v0
+    cells = []
+    for k in range(max(math.ceil(u0) - 1, 0), min(math.floor(u1), grid.cols - 1) + 1):
+        lo, hi = max(u0, k), min(u1, k + 1)
+        if lo > hi:
+            continue
+        if u1 == u0:
+            va, vb = v0, v1
+        else:
+            va = v0 + (v1 - v0) * (lo - u0) / (u1 - u0)
+            vb = v0 + (v1 - v0) * (hi - u0) / (u1 - u0)
+        vlo, vhi = min(va, vb), max(va, vb)
+        for up in range(max(math.ceil(vlo) - 1, 0), min(math.floor(vhi), grid.rows - 1) + 1):
+            if up + 1 >= vlo and up <= vhi:
+                cells.append((grid.rows - 1 - up, k))
+    return np.array(cells, dtype=np.int64).reshape(-1, 2)
 
 
 @dataclass(frozen=True, eq=False)
@@ -368,6 +406,15 @@ class WorldPlanner:
             return np.zeros(grid.shape, dtype=bool)
         return labels == labels[cell]
 
+    def _escape(self, point: tuple[float, float], within_m: float) -> tuple[Cell, float] | None:
+        """The nearest inflated-free cell within ``within_m`` that a straight move from ``point`` reaches over free map cells."""
+        rows, cols, distance = _within(~self.grid.blocked, self.grid, point, within_m)
+        for r, c, d in zip(rows.tolist(), cols.tolist(), distance.tolist()):
+            touched = segment_cells(self.map, point, self.grid.cell_to_world(r, c))
+            if not self.map.blocked[touched[:, 0], touched[:, 1]].any():
+                return (r, c), d
+        return None
+
     def plan(
         self,
         start_xy: Sequence[float],
@@ -385,10 +432,12 @@ class WorldPlanner:
 
         ``start_escape_m``: when the start cell is blocked only by the inflation
         (free on the map itself), plan from the nearest inflated-free cell
-        whose centre is at most this far from the start point and which the
-        robot can reach from the start over free map cells; ``info`` then has
-        ``start_escaped: True`` and ``start_moved_m``. A start on a blocked map
-        cell is never moved.
+        whose centre is at most this far from the start point and which a
+        straight move from the start point reaches without touching a blocked
+        map cell (:func:`segment_cells`); ties go to the lower row, then
+        column. ``info`` then has ``start_escaped: True`` and
+        ``start_moved_m``, and the waypoints begin at that cell. A start on a
+        blocked map cell is never moved.
 
         ``goal_tolerance_m``: when the goal cell is blocked or cannot be
         reached, plan to the reachable free cell whose centre is nearest the
@@ -417,10 +466,12 @@ class WorldPlanner:
             if self.map.blocked[start]:
                 reasons.append("the start cell is blocked on the map itself, not only by the robot's radius; it was not moved")
             else:
-                candidates = ~grid.blocked & self._component("map", start)
-                found = _nearest(candidates, grid, start_pt, escape)
+                found = self._escape(start_pt, escape)
                 if found is None:
-                    reasons.append(f"no safe cell within start_escape_m={escape:g} m of the start is reachable over free map cells")
+                    reasons.append(
+                        f"no safe cell within start_escape_m={escape:g} m of the start can be reached in a straight "
+                        "line over free map cells"
+                    )
                 else:
                     start, moved = found
                     info.update(start_escaped=True, start_moved_m=moved)
