@@ -166,3 +166,16 @@ def test_cell_form_still_works_on_a_ros_map_with_unknown(tmp_path, capsys):
     code, out, err = run(["plan", path, "--start", "2,2", "--goal", "2,20", "--unknown", "free", "--json"], capsys)
     assert code == 0, err
     assert json.loads(out)["status"] == "FOUND"
+
+
+def test_out_file_gets_ordinary_permissions(tmp_path, capsys):
+    import os
+
+    path = small_map(tmp_path)
+    out_path = tmp_path / "out.csv"
+    code, _, err = run(["plan", path, "--start-xy", "0.5,0.5", "--goal-xy", "2.5,0.5", "--robot-radius", "0.1",
+                        "--out", out_path], capsys)
+    assert code == 0, err
+    mask = os.umask(0)
+    os.umask(mask)
+    assert out_path.stat().st_mode & 0o777 == 0o666 & ~mask
