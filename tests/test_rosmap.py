@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from PIL import Image
 
 import gridnav
@@ -294,3 +296,44 @@ def test_unknown_policy_name_is_checked(tmp_path):
     (tmp_path / "m.yaml").write_text(GOOD)
     with pytest.raises(gridnav.UnknownOptionError, match="blocked, free"):
         gridnav.load_map(tmp_path / "m.yaml", unknown="maybe")
+
+
+# ------------------------------------------------------------------ fuzzing
+def _valid_image_bytes(fmt: str) -> bytes:
+    import io
+
+    buffer = io.BytesIO()
+    Image.fromarray(np.random.default_rng(0).integers(0, 256, (12, 9), dtype=np.uint8)).save(buffer, format=fmt)
+    return buffer.getvalue()
+
+
+VALID_IMAGES = {fmt: _valid_image_bytes(fmt) for fmt in ("PNG", "PPM")}
+
+
+@settings(max_examples=80)
+@given(st.sampled_from(sorted(VALID_IMAGES)), st.lists(st.tuples(st.integers(0, 10**6), st.integers(0, 255)), max_size=6),
+       st.integers(0, 10**6))
+def test_damaged_images_never_crash(tmp_path_factory, fmt, edits, cut):
+    data = bytearray(VALID_IMAGES[fmt])
+    for position, value in edits:
+        data[position % len(data)] = value
+    data = bytes(data[: max(1, cut % (len(data) + 1))])
+    folder = tmp_path_factory.mktemp("fuzz")
+    (folder / "m.pgm").write_bytes(data)
+    (folder / "m.yaml").write_text(GOOD)
+    try:
+        grid = gridnav.load_map(folder / "m.yaml")
+    except gridnav.MapFormatError as err:
+        assert "\n" not in str(err) and str(err).startswith(f"{folder / 'm.yaml'}: key 'image'")
+    else:
+        assert grid.blocked.ndim == 2
+
+
+@settings(max_examples=80)
+@given(st.text(max_size=200))
+def test_arbitrary_yaml_text_never_crashes(tmp_path_factory, text):
+    folder = tmp_path_factory.mktemp("fuzzyaml")
+    good_image(folder)
+    (folder / "m.yaml").write_text(text)
+    with pytest.raises(gridnav.MapFormatError):
+        gridnav.load_map(folder / "m.yaml")

@@ -164,6 +164,13 @@ def _structure(neighborhood: int, corner_cutting: str) -> np.ndarray:
     return np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
 
 
+def _free_labels(grid: Grid, neighborhood: int, corner_cutting: str) -> np.ndarray:
+    """Connected-component labels of the free cells under the move rules (0 on blocked cells)."""
+    from scipy import ndimage
+
+    return ndimage.label(~grid.blocked, structure=_structure(neighborhood, corner_cutting))[0]
+
+
 def reachable_mask(grid: Grid, cell: Cell, *, neighborhood: int = 8, corner_cutting: str = "never") -> np.ndarray:
     """Cells a plan from ``cell`` can reach (connected free cells); all False when ``cell`` is blocked.
 
@@ -171,12 +178,10 @@ def reachable_mask(grid: Grid, cell: Cell, *, neighborhood: int = 8, corner_cutt
     >>> reachable_mask(g, (0, 0)).astype(int).tolist()
     [[1, 0, 0], [1, 0, 0]]
     """
-    from scipy import ndimage
-
     r, c = grid.check_cell(cell)
     if grid.blocked[r, c]:
         return np.zeros(grid.shape, dtype=bool)
-    labels, _ = ndimage.label(~grid.blocked, structure=_structure(neighborhood, corner_cutting))
+    labels = _free_labels(grid, neighborhood, corner_cutting)
     return labels == labels[r, c]
 
 
@@ -391,20 +396,16 @@ class WorldPlanner:
         self.grid = inflate(grid, robot_radius_m, inflation_radius_m=inflation_radius_m,
                             cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight)
         self.planner = Planner(self.grid, **plan_options)
-        self._labels: dict[str, np.ndarray] = {}
+        self._labels: np.ndarray | None = None
 
-    def _component(self, which: str, cell: Cell) -> np.ndarray:
-        """The free cells connected to ``cell`` on the map (``"map"``) or the inflated grid (``"grid"``)."""
-        from scipy import ndimage
-
-        grid = self.map if which == "map" else self.grid
-        if which not in self._labels:
+    def _reachable(self, cell: Cell) -> np.ndarray:
+        """The free cells of the inflated grid a plan from ``cell`` can reach (labels computed once)."""
+        if self._labels is None:
             o = self.planner.options
-            self._labels[which] = ndimage.label(~grid.blocked, structure=_structure(o.neighborhood, o.corner_cutting))[0]
-        labels = self._labels[which]
-        if grid.blocked[cell]:
-            return np.zeros(grid.shape, dtype=bool)
-        return labels == labels[cell]
+            self._labels = _free_labels(self.grid, o.neighborhood, o.corner_cutting)
+        if self.grid.blocked[cell]:
+            return np.zeros(self.grid.shape, dtype=bool)
+        return self._labels == self._labels[cell]
 
     def _escape(self, point: tuple[float, float], within_m: float) -> tuple[Cell, float] | None:
         """The nearest inflated-free cell within ``within_m`` that a straight move from ``point`` reaches over free map cells."""
@@ -478,7 +479,7 @@ class WorldPlanner:
 
         # 2) A goal in the inflated zone, off the free space or out of reach: the nearest reachable free cell.
         if tolerance is not None and not grid.blocked[start]:
-            reachable = self._component("grid", start)
+            reachable = self._reachable(start)
             if not reachable[goal]:
                 found = _nearest(reachable, grid, goal_pt, tolerance)
                 if found is None:
