@@ -142,10 +142,14 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
 
     cell_form = start is not None or goal is not None
     world_form = start_xy is not None or goal_xy is not None
-    if cell_form == world_form or (cell_form and (start is None or goal is None)) or (
-        world_form and (start_xy is None or goal_xy is None)
-    ):
-        raise click.UsageError("give either --start R,C and --goal R,C, or --start-xy X,Y and --goal-xy X,Y")
+    if cell_form and world_form:
+        raise click.UsageError("give either --start R,C and --goal R,C, or --start-xy X,Y and --goal-xy X,Y, not both")
+    for a_name, a, b_name, b in (("--start", start, "--goal", goal), ("--start-xy", start_xy, "--goal-xy", goal_xy)):
+        if (a is None) != (b is None):
+            missing, present = (a_name, b_name) if a is None else (b_name, a_name)
+            raise click.UsageError(f"Missing option '{missing}' (it goes with {present})")
+    if not (cell_form or world_form):
+        raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
     robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
                      "--inflation-radius": inflation_radius}
     if world_form:

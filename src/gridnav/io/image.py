@@ -72,7 +72,7 @@ def read_pixels(path: str | Path, *, yaml_path: str | Path | None = None, key: s
     """
     from PIL import Image
 
-    from . import MAX_FILE_BYTES
+    from .files import MAX_FILE_BYTES
 
     image_path = Path(path)
     error = _MapError(image_path, yaml_path, key)

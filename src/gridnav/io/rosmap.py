@@ -94,7 +94,7 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
     """
     import yaml
 
-    from . import read_bytes
+    from .files import read_bytes
 
     path = str(path)
     data = read_bytes(path)
