@@ -29,7 +29,11 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     Moving AI ``.map`` files are recognised by their ``type`` header; files
     with a registered suffix go to that reader (``options`` are passed to it);
     anything else is read as an ASCII grid of ``.`` (free) and ``#`` (blocked).
-    Errors are :class:`gridnav.MapFormatError` naming the file and line.
+    Registered: ``.yaml``/``.yml`` map_server maps
+    (:func:`gridnav.io.rosmap.load_ros_map`, option ``unknown="blocked"|"free"``)
+    and images such as ``.png``/``.pgm`` (:func:`gridnav.io.image.load_image_map`,
+    options ``threshold``, ``unknown``, ``resolution``, ``origin``).
+    Errors are :class:`gridnav.MapFormatError` naming the file and line or key.
     """
     suffix = Path(path).suffix.lower()
     if suffix in READERS:
