@@ -75,7 +75,7 @@ def occupancy(yaml_path: Path) -> np.ndarray:
 
     meta = read_map_yaml(yaml_path)
     px = read_pixels(meta.image_path, yaml_path=yaml_path)
-    return occupancy_values(px.rgb, px.alpha, px.max_value, meta)
+    return occupancy_values(px.rgb_sum, px.alpha, px.max_value, meta)
 
 
 def test_trinary_thresholds_are_strict_and_negate_flips(tmp_path):
@@ -337,3 +337,27 @@ def test_arbitrary_yaml_text_never_crashes(tmp_path_factory, text):
     (folder / "m.yaml").write_text(text)
     with pytest.raises(gridnav.MapFormatError):
         gridnav.load_map(folder / "m.yaml")
+
+
+def test_grey_alpha_and_palette_images(tmp_path):
+    la = np.stack([np.array([[0, 254, 254]], dtype=np.uint8), np.array([[255, 255, 0]], dtype=np.uint8)], axis=2)
+    Image.fromarray(la, mode="LA").save(tmp_path / "la.png")
+    path = write_map(tmp_path, np.zeros((1, 1), dtype=np.uint8), image="unused.png", mode="scale")
+    doc = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**doc, "image": "la.png"}))
+    assert occupancy(path).tolist() == [[100, 0, -1]]
+
+    palette = Image.new("P", (3, 1))
+    palette.putpalette([0, 0, 0, 254, 254, 254, 205, 205, 205] + [0] * (256 * 3 - 9))
+    palette.putdata([0, 1, 2])
+    palette.save(tmp_path / "p.png")
+    path.write_text(yaml.safe_dump({**doc, "image": "p.png", "mode": "trinary"}))
+    assert occupancy(path).tolist() == [[100, 0, -1]]
+
+
+def test_sixteen_bit_png(tmp_path):
+    Image.fromarray(np.array([[0, 65535, 205 * 257]], dtype=np.uint16)).save(tmp_path / "m16.png")
+    path = write_map(tmp_path, np.zeros((1, 1), dtype=np.uint8), image="unused.png")
+    doc = yaml.safe_load(path.read_text())
+    path.write_text(yaml.safe_dump({**doc, "image": "m16.png"}))
+    assert occupancy(path).tolist() == [[100, 0, -1]]

@@ -37,13 +37,14 @@ UNKNOWN_POLICIES = ("blocked", "free")
 class Pixels:
     """An image's channels as floats, row 0 = top of the picture.
 
-    ``rgb`` has shape (rows, cols, 3) (a grey image repeats its value in the three
-    channels, as ImageMagick reports it), ``alpha`` is (rows, cols) or ``None``
-    when the image has no transparency, and ``max_value`` is the value of full
-    intensity (255, or 65535 for 16-bit images).
+    ``rgb_sum`` (rows, cols) is red + green + blue of each pixel (a grey pixel
+    counts its value three times, as ImageMagick reports grey as R = G = B),
+    ``alpha`` is (rows, cols) or ``None`` when the image has no transparency, and
+    ``max_value`` is the value of full intensity (255, or 65535 for 16-bit
+    images). Sums of integers, so exact in float64.
     """
 
-    rgb: np.ndarray
+    rgb_sum: np.ndarray
     alpha: np.ndarray | None
     max_value: float
 
@@ -115,10 +116,10 @@ def _channels(img, error: _MapError) -> Pixels:
     mode = img.mode
     has_alpha = mode in ("RGBA", "LA", "PA") or "transparency" in img.info
     if mode in ("I;16", "I;16B", "I;16L", "I"):
-        grey = np.asarray(img, dtype=np.float64)
-        if grey.min(initial=0) < 0 or grey.max(initial=0) > 65535:
+        grey = np.asarray(img)
+        if grey.size and (grey.min() < 0 or grey.max() > 65535):
             raise error(f"32-bit image values outside 0..65535 are not supported (mode {mode})")
-        return Pixels(np.repeat(grey[:, :, None], 3, axis=2), None, 65535.0)
+        return Pixels(grey.astype(np.float64) * 3.0, None, 65535.0)
     if mode not in ("L", "LA", "RGB", "RGBA"):
         if mode in ("1", "P", "PA", "CMYK", "YCbCr", "LAB", "HSV") or mode.startswith("I;"):
             img = img.convert("RGBA" if has_alpha else "RGB")
@@ -128,14 +129,13 @@ def _channels(img, error: _MapError) -> Pixels:
     elif has_alpha and mode in ("L", "RGB"):  # transparency given by a tRNS colour key
         img = img.convert("RGBA")
         mode = "RGBA"
-    array = np.asarray(img, dtype=np.float64)
+    array = np.asarray(img)  # uint8, kept small: a map can have tens of millions of pixels
     if mode == "L":
-        return Pixels(np.repeat(array[:, :, None], 3, axis=2), None, 255.0)
+        return Pixels(array.astype(np.float64) * 3.0, None, 255.0)
     if mode == "LA":
-        return Pixels(np.repeat(array[:, :, :1], 3, axis=2), array[:, :, 1].copy(), 255.0)
-    if mode == "RGB":
-        return Pixels(array, None, 255.0)
-    return Pixels(array[:, :, :3].copy(), array[:, :, 3].copy(), 255.0)
+        return Pixels(array[:, :, 0].astype(np.float64) * 3.0, array[:, :, 1].astype(np.float64), 255.0)
+    total = array[:, :, :3].sum(axis=2, dtype=np.uint16).astype(np.float64)
+    return Pixels(total, None if mode == "RGB" else array[:, :, 3].astype(np.float64), 255.0)
 
 
 def blocked_with_unknown(occupied: np.ndarray, unknown: np.ndarray, policy: str, path: str | Path) -> np.ndarray:
@@ -179,7 +179,7 @@ def load_image_map(
 
         raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
     pixels = read_pixels(path, key=None)
-    brightness = pixels.rgb.sum(axis=2) / 3.0 / pixels.max_value
+    brightness = pixels.rgb_sum / 3.0 / pixels.max_value
     unknown_mask = np.zeros(brightness.shape, dtype=bool) if pixels.alpha is None else pixels.alpha < pixels.max_value
     occupied = (brightness < threshold) & ~unknown_mask
     blocked = blocked_with_unknown(occupied, unknown_mask, unknown, path)

@@ -169,14 +169,14 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
     return MapMetadata(path, image_path, resolution, (ox, oy), yaw, bool(negate), occupied, free, mode)
 
 
-def occupancy_values(rgb: np.ndarray, alpha: np.ndarray | None, max_value: float, meta: MapMetadata) -> np.ndarray:
+def occupancy_values(rgb_sum: np.ndarray, alpha: np.ndarray | None, max_value: float, meta: MapMetadata) -> np.ndarray:
     """The nav_msgs/OccupancyGrid value (-1, 0..100) of every pixel, row 0 = top of the image.
 
-    ``rgb`` is (rows, cols, 3), ``alpha`` (rows, cols) or None, both in units
-    of ``max_value`` (full intensity), as :func:`gridnav.io.image.read_pixels`
-    gives them. The arithmetic follows map_io.cpp step by step.
+    ``rgb_sum`` is red + green + blue per pixel (rows, cols), ``alpha`` (rows,
+    cols) or None, in units of ``max_value`` (full intensity), as
+    :func:`gridnav.io.image.read_pixels` gives them. The arithmetic follows map_io.cpp step by step.
     """
-    channels = rgb.sum(axis=2)
+    channels = rgb_sum
     count = 3
     if meta.mode == "trinary" and alpha is not None:
         channels = channels + alpha  # Nav2 averages alpha in as a fourth channel in trinary mode
@@ -229,7 +229,7 @@ def load_ros_map(path: str | Path, *, unknown: str = "blocked") -> Grid:
         raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
     meta = read_map_yaml(path)
     pixels = read_pixels(meta.image_path, yaml_path=meta.yaml_path, key="image")
-    values = occupancy_values(pixels.rgb, pixels.alpha, pixels.max_value, meta)
+    values = occupancy_values(pixels.rgb_sum, pixels.alpha, pixels.max_value, meta)
     unknown_mask = values == OCC_UNKNOWN
     occupied = values >= OCC_OCCUPIED
     blocked = blocked_with_unknown(occupied, unknown_mask, unknown, meta.yaml_path)
