@@ -180,3 +180,14 @@ def test_out_file_gets_ordinary_permissions(tmp_path, capsys):
     mask = os.umask(0)
     os.umask(mask)
     assert out_path.stat().st_mode & 0o777 == 0o666 & ~mask
+
+
+def test_goal_tolerance_via_cli(tmp_path, capsys):
+    path = small_map(tmp_path)
+    on_wall = ["--start-xy", "0.5,1.0", "--goal-xy", "1.55,1.0", "--robot-radius", "0.1"]  # the wall is col 15
+    code, out, _ = run(["plan", path, *on_wall, "--json"], capsys)
+    assert code == 3 and json.loads(out)["status"] == "GOAL_BLOCKED"
+    code, out, _ = run(["plan", path, *on_wall, "--goal-tolerance", "0.3", "--json"], capsys)
+    record = json.loads(out)
+    assert code == 0 and record["goal_adjusted"] and record["goal_cell"][1] < 15  # stays on the start's side
+    assert 0 < record["goal_offset_m"] <= 0.3

@@ -378,3 +378,15 @@ def test_clearance_transform_matches_brute_force():
     for r in range(9):
         for c in range(11):
             assert d2[r, c] == min((r - br) ** 2 + (c - bc) ** 2 for br, bc in obstacles)
+
+
+def test_unknown_policy_on_a_grid_rederives_blocked_cells():
+    occupied = np.zeros((3, 6), dtype=bool)
+    unknown = np.zeros((3, 6), dtype=bool)
+    unknown[:, 3] = True  # an unknown band across the map
+    grid = gridnav.Grid(occupied | unknown, resolution=1.0, unknown=unknown)
+    start, goal = grid.cell_to_world(1, 0), grid.cell_to_world(1, 5)
+    assert gridnav.plan_world(grid, start, goal, robot_radius_m=0.0).status is gridnav.PlanStatus.NO_PATH
+    route = gridnav.plan_world(grid, start, goal, robot_radius_m=0.0, unknown="free")
+    assert route and route.length_m == 5.0
+    np.testing.assert_array_equal(route.map.unknown, unknown)
