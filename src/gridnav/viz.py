@@ -17,7 +17,7 @@ from .result import PlanResult
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["plot_plan", "plot_world_plan", "save_figure", "COLORS"]
+__all__ = ["plot_plan", "plot_world_plan", "plot_values", "animate_search", "save_figure", "COLORS"]
 
 COLORS = {
     "free": "#ffffff",
@@ -32,6 +32,10 @@ COLORS = {
     "map_unknown": "#cdcdcd",  # map_saver's grey 205
     "inflated": "#f0a030",
 }
+
+# Border colours of the cells in :func:`plot_values`, by the expansion that last
+# set their values: the paper's red, blue, yellow, brown, gray, green squares.
+UPDATE_COLORS = ("#e00000", "#1f4fd0", "#e0c000", "#8b4513", "#808080", "#00a000")
 
 
 def _pyplot():
@@ -178,3 +182,134 @@ def save_figure(ax: "Axes", path: Any, dpi: int = 120) -> None:
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     atomic_write_bytes(path, buffer.getvalue())
+
+
+def _trace_of(result: PlanResult, what: str):
+    if result.trace is None:
+        raise ValueError(f"{what} needs a traced result; plan with trace=True")
+    return result.trace
+
+
+def plot_values(
+    grid: Grid,
+    result: PlanResult,
+    ax: "Axes | None" = None,
+    *,
+    unit: float | None = 10.0,
+    start: tuple[int, int] | None = None,
+    goal: tuple[int, int] | None = None,
+    color_updates: bool = True,
+    title: str | None = None,
+) -> "Axes":
+    """Draw :func:`plot_plan` and write F (top), G (bottom left), H (bottom right) in each visited cell.
+
+    ``unit`` scales the values as in the paper's Fig. 2, where a side is 10
+    (a diagonal then counts 10 * sqrt(2), printed rounded as 14); the numbers
+    are rounded to integers. ``unit=None`` prints the exact values with two
+    decimals. The values are the final ones of the search (a later update
+    overwrites an earlier one); with ``color_updates`` each cell's border
+    takes the colour of the expansion that last set them (red = the start's
+    neighbours, then blue, yellow, brown, gray, green, then gray again).
+    Needs a traced result (``plan(..., trace=True)``). Returns the Axes.
+    """
+    from matplotlib.patches import Rectangle
+
+    trace = _trace_of(result, "plot_values")
+    ax = plot_plan(grid, result, ax, start=start, goal=goal, title=title)
+    last_update: dict[tuple[int, int], int] = {}
+    for expansion, r, c, *_ in trace.updates:
+        last_update[(r, c)] = expansion
+    cell_inches = ax.figure.get_size_inches()[0] / max(grid.shape)
+    fontsize = max(4.0, min(9.0, 9.0 * cell_inches / 0.6))
+    scale = 1.0 if unit is None else float(unit)
+
+    def text(value: float) -> str:
+        return f"{value * scale:.0f}" if unit is not None else f"{value:.2f}"
+
+    for (r, c), expansion in last_update.items():
+        f, g, h = trace.f[r, c], trace.g[r, c], trace.h[r, c]
+        ax.text(c, r - 0.22, text(f), ha="center", va="center", fontsize=fontsize, fontweight="bold")
+        ax.text(c - 0.25, r + 0.28, text(g), ha="center", va="center", fontsize=fontsize * 0.85)
+        ax.text(c + 0.25, r + 0.28, text(h), ha="center", va="center", fontsize=fontsize * 0.85)
+        if color_updates and expansion > 0:
+            color = UPDATE_COLORS[(expansion - 1) % len(UPDATE_COLORS)]
+            ax.add_patch(Rectangle((c - 0.46, r - 0.46), 0.92, 0.92, fill=False, edgecolor=color, linewidth=1.6))
+    return ax
+
+
+def animate_search(
+    grid: Grid,
+    result: PlanResult,
+    path: Any,
+    *,
+    fps: int = 8,
+    max_frames: int = 120,
+    title: str | None = None,
+    dpi: int = 80,
+) -> int:
+    """Write the search as an animated GIF at ``path``: one frame per expansion step.
+
+    Cells turn light green when they enter the open list and darker green
+    when they are expanded, in the order of the search; the last frame adds
+    the path. Long searches are shown in at most ``max_frames`` frames (several
+    expansions per frame). Needs a traced result. The file is written
+    atomically with matplotlib's Pillow writer. Returns the number of frames.
+    """
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.colors import to_rgb
+
+    trace = _trace_of(result, "animate_search")
+    plt = _pyplot()
+    order = trace.order
+    steps = max(1, -(-len(order) // max(1, max_frames - 1)))
+    cuts = list(range(0, len(order) + 1, steps))
+    if cuts[-1] != len(order):
+        cuts.append(len(order))
+    entered = np.full(grid.shape, np.iinfo(np.int64).max, dtype=np.int64)
+    for expansion, r, c, *_ in trace.updates:
+        entered[r, c] = min(entered[r, c], expansion)
+    expanded_at = np.full(grid.shape, np.iinfo(np.int64).max, dtype=np.int64)
+    if len(order):
+        expanded_at[order[:, 0], order[:, 1]] = np.arange(1, len(order) + 1)
+    base = _cell_image(grid, None, False)
+
+    size = 6 if max(grid.shape) > 20 else 4.5
+    fig, ax = plt.subplots(figsize=(size, size))
+    picture = ax.imshow(base, interpolation="nearest", origin="upper")
+    empty = type(result)(result.status, np.zeros((0, 2), dtype=np.int64), result.length, result.cost,
+                         result.expanded, result.visited)
+    start = tuple(result.path[0]) if len(result.path) else (tuple(order[0]) if len(order) else None)
+    goal = tuple(result.path[-1]) if len(result.path) else None
+    plot_plan(grid, empty, ax, start=start, goal=goal, show_search=False, title=title)
+    line, = ax.plot([], [], color=COLORS["path"], marker="o", markersize=4, linewidth=1.5)
+    free = ~grid.blocked
+
+    def draw(frame: int):
+        k = cuts[frame]
+        image = base.copy()
+        image[(entered <= k) & free] = to_rgb(COLORS["visited"])
+        image[(expanded_at <= k) & free] = to_rgb(COLORS["expanded"])
+        picture.set_data(image)
+        if frame == len(cuts) - 1 and len(result.path):
+            line.set_data(result.path[:, 1], result.path[:, 0])
+        return picture, line
+
+    animation = FuncAnimation(fig, draw, frames=len(cuts), blit=False)
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=directory)
+    os.close(fd)
+    try:
+        animation.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        plt.close(fig)
+    return len(cuts)

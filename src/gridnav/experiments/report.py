@@ -1,0 +1,410 @@
+"""``gridnav paper``: run every set-up and the sweep, write the report, figures, maps and JSON.
+
+:func:`run_paper` is the whole job; the CLI only parses arguments. Every file
+is written atomically, ``results.json`` last, so a directory holding a
+``results.json`` holds a complete run.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..io import format_movingai_map
+from ..io.atomic import atomic_write_text
+from . import setups
+from .sweep import run_sweep, summarize
+
+__all__ = ["run_paper", "DEFAULT_MAPS", "DEFAULT_SEED", "PAPER", "check_output_dir"]
+
+DEFAULT_MAPS = 25
+DEFAULT_SEED = 2023
+
+# The paper's numbers as our copy prints them (None = not legible in our copy).
+PAPER = {
+    "table1": {
+        "manhattan": {"search_nodes": 45, "path_nodes": 14, "unlabelled": 18.94},
+        "euclidean": {"search_nodes": 60, "path_nodes": 14, "unlabelled": 26.71},
+        "octile": {"search_nodes": 39, "path_nodes": None, "unlabelled": 12.48},
+    },
+    "table2": {
+        (False, 4): {"search_nodes": 100, "length": 18.0},
+        (False, 8): {"search_nodes": 44, "length": 12.73},
+        (True, 4): {"search_nodes": 66, "length": 18.0},
+        (True, 8): {"search_nodes": 40, "length": 13.9},
+    },
+}
+
+
+def check_output_dir(out: Path) -> None:
+    """Create ``out`` (and parents) and make sure a file can be written there; OSError otherwise."""
+    out.mkdir(parents=True, exist_ok=True)
+    probe = out / f".gridnav-write-test-{os.getpid()}"
+    probe.write_bytes(b"")
+    probe.unlink()
+
+
+def _fmt(value: Any, digits: int = 2) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def _table(headers: list[str], rows: list[list[Any]]) -> str:
+    cells = [[_fmt(v) for v in row] for row in rows]
+    lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in cells]
+    return "\n".join(lines)
+
+
+def _text_table(headers: list[str], rows: list[list[Any]]) -> str:
+    cells = [[_fmt(v) for v in row] for row in rows]
+    widths = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(headers)]
+    out = ["  ".join(h.rjust(w) for h, w in zip(headers, widths))]
+    out += ["  ".join(c.rjust(w) for c, w in zip(row, widths)) for row in cells]
+    return "\n".join(out)
+
+
+def _ci(stat: dict[str, float], digits: int = 1) -> str:
+    return f"{stat['mean']:.{digits}f} [{stat['ci95_low']:.{digits}f}, {stat['ci95_high']:.{digits}f}]"
+
+
+# ----------------------------------------------------------------------------- figures
+
+def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict) -> list[str]:
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..viz import animate_search, plot_plan, plot_values, save_figure
+
+    written = []
+    ax = plot_values(fig2["grid"], fig2["result"], start=fig2["start"], goal=fig2["goal"],
+                     title="Fig. 2: A*, Manhattan, 4 neighbours (F top; G, H below; side = 10)")
+    ax.figure.set_size_inches(7.5, 6.6)
+    save_figure(ax, out / "fig2_values.png")
+    written.append("fig2_values.png")
+    animate_search(t1["grid"], t1["results"][("octile", 8, "never")], out / "fig4_octile_search.gif",
+                   title="octile A*, 8 neighbours: expansion order")
+    written.append("fig4_octile_search.gif")
+
+    fig, axes = plt.subplots(3, 3, figsize=(12, 12.6))
+    labels = {(4, "never"): "4 neighbours", (8, "never"): "8 neighbours", (8, "always"): "8 neighbours, corner cutting"}
+    for i, (nb, corner) in enumerate(labels):
+        for j, heuristic in enumerate(setups.HEURISTIC_ORDER):
+            r = t1["results"][(heuristic, nb, corner)]
+            plot_plan(t1["grid"], r, axes[i, j], start=t1["start"], goal=t1["goal"],
+                      title=f"{heuristic}, {labels[(nb, corner)]}\n{r.visited} search nodes, {r.path_nodes} path nodes, "
+                            f"length {r.length:.2f}")
+    fig.tight_layout()
+    save_figure(axes[0, 0], out / "fig4_heuristics.png")
+    written.append("fig4_heuristics.png")
+
+    for has_obstacles, name, label in ((False, "fig5_empty.png", "Fig. 5: no obstacles"),
+                                       (True, "fig6_obstacles.png", "Fig. 6: obstacles")):
+        fig, axes = plt.subplots(1, 2, figsize=(9, 5))
+        for ax, nb in zip(axes, (4, 8)):
+            r = t2["results"][(has_obstacles, nb)]
+            plot_plan(t2["grids"][has_obstacles], r, ax, start=t2["start"], goal=t2["goal"],
+                      title=f"{label}, octile, {nb} neighbours\n{r.visited} search nodes, length {r.length:.2f}")
+        fig.tight_layout()
+        save_figure(axes[0], out / name)
+        written.append(name)
+
+    rows = summary["statistics"]
+    sizes = summary["sizes"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    colors = {"manhattan": "#1f4fd0", "euclidean": "#e0a000", "octile": "#00a000"}
+    for ax, nb in zip(axes, (4, 8)):
+        for k, heuristic in enumerate(setups.HEURISTIC_ORDER):
+            stats = [next(r for r in rows if r["size"] == s and r["heuristic"] == heuristic and r["neighborhood"] == nb)
+                     for s in sizes]
+            means = [s["search_nodes_vs_octile"]["mean"] for s in stats]
+            err = [[m - s["search_nodes_vs_octile"]["ci95_low"] for m, s in zip(means, stats)],
+                   [s["search_nodes_vs_octile"]["ci95_high"] - m for m, s in zip(means, stats)]]
+            x = np.arange(len(sizes)) + (k - 1) * 0.27
+            ax.bar(x, means, width=0.27, yerr=err, capsize=3, color=colors[heuristic], label=heuristic)
+        ax.axhline(1.0, color="black", linewidth=0.8)
+        ax.set_xticks(np.arange(len(sizes)), [f"{s}x{s}" for s in sizes])
+        ax.set_title(f"{nb} neighbours: search nodes / octile's (mean, 95% CI)")
+    axes[0].legend()
+    fig.tight_layout()
+    save_figure(axes[0], out / "sweep_search_nodes.png")
+    written.append("sweep_search_nodes.png")
+    return written
+
+
+# ----------------------------------------------------------------------------- the report
+
+def _environment() -> dict[str, Any]:
+    import numpy
+    import scipy
+
+    from .. import __version__
+    from ..backends import BACKENDS, resolve_backend
+
+    return {"gridnav": __version__, "python": platform.python_version(), "numpy": numpy.__version__,
+            "scipy": scipy.__version__, "platform": platform.platform(), "cpus": os.cpu_count(),
+            "engines": [e for e in ("python", "numba") if e in BACKENDS], "default_backend": resolve_backend("auto")}
+
+
+def _table1_rows(t1: dict) -> tuple[list[str], list[list[Any]]]:
+    headers = ["heuristic", "nbhd", "corners", "search nodes", "expanded", "path nodes", "length", "time ms"]
+    return headers, [[r["heuristic"], r["neighborhood"], r["corner_cutting"], r["search_nodes"], r["expanded"],
+                      r["path_nodes"], r["length"], f"{r['time_ms']:.3f}"] for r in t1["rows"]]
+
+
+def _table2_rows(t2: dict) -> tuple[list[str], list[list[Any]]]:
+    headers = ["obstacles", "nbhd", "search nodes", "paper", "expanded", "path nodes", "length", "paper"]
+    rows = []
+    for r in t2["rows"]:
+        p = PAPER["table2"][(r["obstacles"], r["neighborhood"])]
+        rows.append(["yes" if r["obstacles"] else "no", r["neighborhood"], r["search_nodes"], p["search_nodes"],
+                     r["expanded"], r["path_nodes"], r["length"], p["length"]])
+    return headers, rows
+
+
+def _sweep_rows(summary: dict, size: int) -> tuple[list[str], list[list[Any]]]:
+    engines = summary["engines"]
+    headers = ["heuristic", "nbhd", "search nodes", "expanded", "path nodes", "length", "nodes/octile",
+               "longer than optimal", *[f"ms {e}" for e in engines]]
+    rows = []
+    for r in summary["statistics"]:
+        if r["size"] != size:
+            continue
+        worse = f"{100 * r['suboptimal_fraction']:.0f}%"
+        if r["suboptimal_fraction"]:
+            worse += f" (+{100 * r['mean_excess_when_suboptimal']:.1f}%, max +{100 * r['max_excess']:.1f}%)"
+        rows.append([r["heuristic"], r["neighborhood"], _ci(r["search_nodes"]), _ci(r["expanded"]),
+                     _ci(r["path_nodes"]), _ci(r["length"], 2), _ci(r["search_nodes_vs_octile"], 2), worse,
+                     *[f"{r['median_time_ms'][e]:.3f}" for e in engines]])
+    return headers, rows
+
+
+def _claims(t1: dict, t2: dict, summary: dict) -> list[tuple[str, str, str]]:
+    """(claim, what gridnav measures, verdict) rows, all numbers from this run."""
+    def stat(size, heuristic, nb):
+        return next(r for r in summary["statistics"] if r["size"] == size and r["heuristic"] == heuristic
+                    and r["neighborhood"] == nb)
+
+    big = max(summary["sizes"])
+    rows = []
+    parts = []
+    for size in summary["sizes"]:
+        e = stat(size, "euclidean", 8)["search_nodes_vs_octile"]["mean"]
+        m = stat(size, "manhattan", 8)["search_nodes_vs_octile"]["mean"]
+        parts.append(f"{size}x{size}: Euclidean {e:.2f}x, Manhattan {m:.2f}x octile's")
+    rows.append(("Complex diagonal (octile) cuts search nodes by about 30%",
+                 "8 neighbours, mean search nodes relative to octile: " + "; ".join(parts),
+                 "holds against Euclidean (admissible, but below octile off the axes); not against Manhattan, "
+                 "which searches fewer cells because it overestimates with 8 neighbours"))
+    p8 = {h: stat(big, h, 8)["path_nodes"]["mean"] for h in setups.HEURISTIC_ORDER}
+    l8 = {h: stat(big, h, 8)["length"]["mean"] for h in setups.HEURISTIC_ORDER}
+    rows.append(("Octile cuts path nodes by 30% and path length by 20%",
+                 f"{big}x{big}, 8 neighbours, mean length: " + ", ".join(f"{h} {l8[h]:.2f}" for h in l8)
+                 + "; path nodes " + ", ".join(f"{h} {p8[h]:.1f}" for h in p8)
+                 + f". Octile and Euclidean optimal on {100 * summary['octile_optimal_fraction']:.0f}% / "
+                   f"{100 * summary['euclidean_optimal_fraction']:.0f}% of runs",
+                 "does not hold: with the same neighbourhood every admissible heuristic returns an optimal path, so "
+                 "octile and Euclidean lengths are equal; Manhattan's is longer on "
+                 f"{100 * summary['manhattan_suboptimal_fraction']:.0f}% of 8-neighbour maps, by a few per cent"))
+    eng = summary["engines"]
+    times = {h: stat(big, h, 8)["median_time_ms"][eng[0]] for h in setups.HEURISTIC_ORDER}
+    rows.append(("Octile cuts computing time by 45%",
+                 f"{big}x{big}, 8 neighbours, median ms ({eng[0]}): " + ", ".join(f"{h} {t:.2f}" for h, t in times.items()),
+                 "time follows the number of expanded cells: octile beats Euclidean; Manhattan, which expands the "
+                 "fewest, is the fastest (and the least exact)"))
+    r = {(x["obstacles"], x["neighborhood"]): x for x in t2["rows"]}
+    rows.append(("Eight neighbours halve search nodes and cut length by a third (no obstacles: 100 vs 44, 18 vs 12.73)",
+                 f"empty 10x10: {r[(False, 4)]['search_nodes']} vs {r[(False, 8)]['search_nodes']} search nodes, "
+                 f"length {r[(False, 4)]['length']:.2f} vs {r[(False, 8)]['length']:.2f}",
+                 "holds, to the cell: 18 -> 9*sqrt(2) is a 29% cut, the octile heuristic is exact with 8 neighbours"))
+    rows.append(("With obstacles: 66 vs 40 search nodes, 18 vs 13.9 length",
+                 f"seeded obstacle map: {r[(True, 4)]['search_nodes']} vs {r[(True, 8)]['search_nodes']}, "
+                 f"length {r[(True, 4)]['length']:.2f} vs {r[(True, 8)]['length']:.2f}",
+                 "holds in direction; the exact numbers depend on the paper's unpublished map"))
+    return rows
+
+
+def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict, figures: list[str], seconds: float) -> str:
+    lines = [
+        "# Reproduction of \"Research on Path Planning of Mobile Robot Based on Improved A* Algorithm\"",
+        "",
+        f"Command: `gridnav paper --out {args['out']} --maps {args['maps']} --seed {args['seed']}`"
+        f" ({summary['maps']} sweep maps, {seconds:.0f} s on {env['cpus']} CPUs).",
+        f"gridnav {env['gridnav']}, Python {env['python']}, NumPy {env['numpy']}, SciPy {env['scipy']}; "
+        f"engines: {', '.join(env['engines'])} (default: {env['default_backend']}).",
+        "",
+        "Start is the top-left cell (0, 0) and goal the bottom-right one on every map. \"Search nodes\" are the "
+        "cells that entered the open list (the paper's light-green cells, `PlanResult.visited`); \"expanded\" "
+        "are the cells closed. Diagonal steps need both side cells free (corner rule `never`) unless a row says "
+        "`always`. All maps are in `maps/` as Moving AI `.map` files.",
+        "",
+        "## Fig. 2: traditional A* (Manhattan, four neighbours)",
+        "",
+        f"![Fig. 2]({figures[0]})",
+        "",
+        "F is printed on top, G bottom left, H bottom right, in the paper's units (a side is 10). A cell's border "
+        "colour says which expansion last set its values (red: the first, then blue, yellow, brown, gray, green).",
+        f"Search nodes {fig2['row']['search_nodes']}, expanded {fig2['row']['expanded']}, path nodes "
+        f"{fig2['row']['path_nodes']}, length {fig2['row']['length']:.0f}. Map: `maps/fig2.map`.",
+        "",
+        "## Table 1 / Fig. 4: three heuristics on one 10x10 obstacle map",
+        "",
+        f"Map `maps/table1.map` (30% obstacles, seed {args['seed']}, {t1['draws']} draw(s) to join the corners). "
+        "Time: median of repeated queries after a warm-up, default engine.",
+        "",
+        _table(*_table1_rows(t1)),
+        "",
+        "The paper's Table 1 as our copy prints it (four columns, but only three numbers in the first two rows "
+        "and two in the third):",
+        "",
+        _table(["distance", "search nodes", "path nodes", "unlabelled number"],
+               [[h, p["search_nodes"], p["path_nodes"], p["unlabelled"]] for h, p in PAPER["table1"].items()]),
+        "",
+        f"![Fig. 4]({figures[2]})",
+        "",
+        f"The octile search in expansion order: `{figures[1]}`.",
+        "",
+        "## Table 2 / Figs. 5-6: four vs eight neighbours, octile heuristic",
+        "",
+        _table(*_table2_rows(t2)),
+        "",
+        f"![Fig. 5]({figures[3]})",
+        "",
+        f"![Fig. 6]({figures[4]})",
+        "",
+        "## The sweep",
+        "",
+        f"{args['maps']} maps per size and obstacle density ({', '.join(f'{100 * d:.0f}%' for d in summary['densities'])}),"
+        " drawn from the seed; a draw whose corners are not joined is rejected and drawn again (counts below). "
+        "Each cell: mean [95% confidence interval]. \"nodes/octile\" is the per-map ratio of search nodes to "
+        "octile's with the same neighbourhood. Paths are checked against an independent Dijkstra (scipy). "
+        "Times are medians over the maps, one query each, after a warm-up.",
+        "",
+    ]
+    for size in summary["sizes"]:
+        lines += [f"### {size}x{size}", "", _table(*_sweep_rows(summary, size)), ""]
+    lines += [f"![sweep]({figures[5]})", "",
+              _table(["size", "density", "maps", "draws", "rejected", "blocked"],
+                     [[c["size"], f"{100 * c['density']:.0f}%", c["maps"], c["draws"], c["rejected_draws"],
+                       f"{100 * c['mean_blocked_fraction']:.1f}%"] for c in summary["cells"]]),
+              "",
+              "### Optimality and ties",
+              "",
+              f"- Octile paths optimal on {100 * summary['octile_optimal_fraction']:.1f}% of runs, Euclidean on "
+              f"{100 * summary['euclidean_optimal_fraction']:.1f}% (both neighbourhoods).",
+              f"- Manhattan paths longer than optimal on {100 * summary['manhattan_suboptimal_fraction']:.1f}% of "
+              f"maps with 8 neighbours (it overestimates a diagonal step), and on "
+              f"{100 * summary['manhattan_suboptimal_fraction_4']:.1f}% with 4 (where it is admissible).",
+              f"- Both engines agree on every query: {summary['engines_agree']} (engines: {', '.join(summary['engines'])})."]
+    for ex in summary["octile_vs_euclidean_exceptions"]:
+        lines.append(
+            f"- {ex['neighborhood']} neighbours: octile expanded more cells than Euclidean on "
+            f"{ex['octile_expands_more_than_euclidean']} of {ex['maps']} maps. Octile's must-expand set "
+            f"(g* + h < C*) is never larger than Euclidean's: {ex['must_expand_octile_subset_of_euclidean']}; "
+            f"octile's extra expansions all lie on ties f = C*: {ex['octile_excess_within_ties']}.")
+    lines += ["", "## The paper's claims", "", _table(["claim", "gridnav measures", "verdict"],
+                                                      [list(c) for c in _claims(t1, t2, summary)]), ""]
+    return "\n".join(lines) + "\n"
+
+
+def _json_ready(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (np.floating,)):
+        return float(value)
+    return value
+
+
+def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, jobs: int = 1,
+              echo: Callable[[str], None] = print, progress: bool = False,
+              sizes: tuple[int, ...] | None = None) -> dict[str, Any]:
+    """Run the paper's set-ups and the sweep; write ``out/report.md``, figures, maps, ``results.json``.
+
+    ``maps`` is the number of sweep maps per size x density (>= 1); ``jobs``
+    the number of processes of the sweep; ``progress`` shows a bar on stderr.
+    Prints the tables through ``echo``. Returns the results written to JSON.
+    """
+    if isinstance(maps, bool) or not isinstance(maps, int) or maps < 1:
+        raise ValueError(f"maps must be a whole number >= 1, got {maps!r}")
+    began = time.perf_counter()
+    out = Path(out)
+    check_output_dir(out)
+    (out / "maps" / "sweep").mkdir(parents=True, exist_ok=True)
+
+    fig2 = setups.fig2()
+    t1 = setups.table1(seed)
+    t2 = setups.table2(seed)
+    atomic_write_text(out / "maps" / "fig2.map", format_movingai_map(fig2["grid"]))
+    atomic_write_text(out / "maps" / "table1.map", format_movingai_map(t1["grid"]))
+    atomic_write_text(out / "maps" / "empty10.map", format_movingai_map(t2["grids"][False]))
+    echo("Table 1: Manhattan, Euclidean and octile A* on a 10x10 map with obstacles, (0, 0) -> (9, 9)")
+    echo(_text_table(*_table1_rows(t1)))
+    echo("")
+    echo("Table 2: octile A*, four vs eight neighbours (paper's numbers beside)")
+    echo(_text_table(*_table2_rows(t2)))
+    echo("")
+
+    wrap = None
+    if progress:
+        from tqdm import tqdm
+
+        def wrap(iterable, total):
+            return tqdm(iterable, total=total, desc="sweep maps", unit="map", file=sys.stderr, leave=False)
+
+    kwargs = {} if sizes is None else {"sizes": sizes}
+    records = run_sweep(maps, seed, jobs=jobs, progress=wrap, **kwargs)
+    summary = summarize(records)
+    for size in summary["sizes"]:
+        rows = [r for r in records if r["size"] == size]
+        scen = ["version 1"]
+        for r in rows:
+            atomic_write_text(out / "maps" / "sweep" / f"{r['name']}.map", r["map_text"])
+            scen.append(f"0\t{r['name']}.map\t{size}\t{size}\t0\t0\t{size - 1}\t{size - 1}\t{r['optimum']['8']:.8f}")
+        atomic_write_text(out / "maps" / "sweep" / f"sweep-{size}x{size}.scen", "\n".join(scen) + "\n")
+    echo(f"Sweep: {summary['maps']} maps, {maps} per size x density; mean [95% CI]")
+    for size in summary["sizes"]:
+        echo(f"{size}x{size}")
+        echo(_text_table(*_sweep_rows(summary, size)))
+    echo(f"octile optimal on {100 * summary['octile_optimal_fraction']:.1f}% of runs; Manhattan (8 neighbours) longer "
+         f"than optimal on {100 * summary['manhattan_suboptimal_fraction']:.1f}% of maps")
+
+    figures = _figures(out, fig2, t1, t2, summary)
+    env = _environment()
+    args = {"out": str(out), "maps": maps, "seed": seed}
+    seconds = time.perf_counter() - began
+    atomic_write_text(out / "report.md", _report(args, env, fig2, t1, t2, summary, figures, seconds))
+    results = _json_ready({
+        "schema": "gridnav.paper/1",
+        "arguments": {"maps": maps, "seed": seed, "jobs": jobs},
+        "environment": env,
+        "fig2": fig2["row"],
+        "table1": t1["rows"],
+        "table2": t2["rows"],
+        "paper": {"table1": PAPER["table1"],
+                  "table2": [{"obstacles": k[0], "neighborhood": k[1], **v} for k, v in PAPER["table2"].items()]},
+        "sweep": summary,
+        "sweep_maps": [{k: v for k, v in r.items() if k != "map_text"} for r in records],
+        "figures": figures,
+        "seconds": seconds,
+    })
+    atomic_write_text(out / "results.json", json.dumps(results, indent=1, allow_nan=False) + "\n")
+    echo(f"report written to {out / 'report.md'}")
+    return results
