@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/gridnav demo --out demo-output
+	$(BIN)/gridnav paper --out paper-output
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
@@ -25,4 +25,4 @@ test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
 
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache
+	rm -rf $(VENV) demo-output paper-output .pytest_cache
