@@ -279,12 +279,10 @@ def animate_search(
 
     size = 6 if max(grid.shape) > 20 else 4.5
     fig, ax = plt.subplots(figsize=(size, size))
-    picture = ax.imshow(base, interpolation="nearest", origin="upper")
-    empty = type(result)(result.status, np.zeros((0, 2), dtype=np.int64), result.length, result.cost,
-                         result.expanded, result.visited)
     start = tuple(result.path[0]) if len(result.path) else (tuple(order[0]) if len(order) else None)
     goal = tuple(result.path[-1]) if len(result.path) else None
-    plot_plan(grid, empty, ax, start=start, goal=goal, show_search=False, title=title)
+    plot_plan(grid, None, ax, start=start, goal=goal, show_search=False, title=title)
+    picture = ax.get_images()[0]  # the map image that plot_plan drew; each frame repaints it
     line, = ax.plot([], [], color=COLORS["path"], marker="o", markersize=4, linewidth=1.5)
     free = ~grid.blocked
 

@@ -282,6 +282,10 @@ def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict
         "",
         _table(*_table2_rows(t2)),
         "",
+        "For comparison, Manhattan A* with four neighbours (the heuristic that is exact for four neighbours): "
+        + "; ".join(f"{'obstacles' if b['obstacles'] else 'no obstacles'}: {b['search_nodes']} search nodes, "
+                    f"{b['expanded']} expanded, length {b['length']:.2f}" for b in t2["baseline"]) + ".",
+        "",
         f"![Fig. 5]({figures[3]})",
         "",
         f"![Fig. 6]({figures[4]})",
@@ -289,7 +293,9 @@ def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict
         "## The sweep",
         "",
         f"{args['maps']} maps per size and obstacle density ({', '.join(f'{100 * d:.0f}%' for d in summary['densities'])}),"
-        " drawn from the seed; a draw whose corners are not joined is rejected and drawn again (counts below). "
+        " drawn from the seed; a draw whose corners are not joined is rejected and drawn again (counts below: at "
+        "40% most draws are rejected, so the kept maps are the ones with a corridor, slightly below the nominal "
+        "density on small maps). Statistics pool the four densities of a size. "
         "Each cell: mean [95% confidence interval]. \"nodes/octile\" is the per-map ratio of search nodes to "
         "octile's with the same neighbourhood. Paths are checked against an independent Dijkstra (scipy). "
         "Times are medians over the maps, one query each, after a warm-up.",
@@ -398,6 +404,7 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
         "fig2": fig2["row"],
         "table1": t1["rows"],
         "table2": t2["rows"],
+        "table2_manhattan_4": t2["baseline"],
         "paper": {"table1": PAPER["table1"],
                   "table2": [{"obstacles": k[0], "neighborhood": k[1], **v} for k, v in PAPER["table2"].items()]},
         "sweep": summary,

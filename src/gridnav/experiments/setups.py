@@ -123,4 +123,10 @@ def table2(seed: int) -> dict[str, Any]:
             rows.append(_row(result, obstacles=has_obstacles, neighborhood=neighborhood, heuristic="octile",
                              corner_cutting="never"))
             results[(has_obstacles, neighborhood)] = result
-    return {"grids": {False: empty, True: obstacles}, "start": start, "goal": goal, "rows": rows, "results": results}
+    # The fair four-neighbour baseline: Manhattan is exact on an open 4-neighbour
+    # grid, so it, not octile, is the heuristic to beat there.
+    baseline = [_row(Planner(grid, heuristic="manhattan", neighborhood=4).plan(start, goal), obstacles=has_obstacles,
+                     neighborhood=4, heuristic="manhattan", corner_cutting="never")
+                for has_obstacles, grid in ((False, empty), (True, obstacles))]
+    return {"grids": {False: empty, True: obstacles}, "start": start, "goal": goal, "rows": rows, "results": results,
+            "baseline": baseline}
