@@ -135,3 +135,16 @@ def test_scipy_oracle_agrees_with_reference_dijkstra(blocked, neighborhood):
             assert result.length == pytest.approx(dist[goal], abs=1e-9)
         else:
             assert math.isinf(dist[goal]) or grid.blocked[goal]
+
+
+def test_octile_expanding_more_than_euclidean_is_always_a_matter_of_ties():
+    from gridnav.experiments.sweep import tie_exceptions
+
+    scan = tie_exceptions(2023, sizes=(6,), maps=80)
+    assert scan["maps"] == 320
+    assert scan["octile_excess_within_ties"]
+    for example in scan["examples"]["8"]:
+        # Octile's must-expand set is never larger than Euclidean's, so the
+        # extra expansions can only be cells with f = C*.
+        assert example["octile_must_expand"] <= example["euclidean_must_expand"]
+        assert example["octile_on_ties"] <= example["octile_tie_cells"]

@@ -21,7 +21,7 @@ import numpy as np
 from ..io import format_movingai_map
 from ..io.atomic import atomic_write_text
 from . import setups
-from .sweep import run_sweep, summarize
+from .sweep import run_sweep, summarize, tie_exceptions
 
 __all__ = ["run_paper", "DEFAULT_MAPS", "DEFAULT_SEED", "PAPER", "check_output_dir"]
 
@@ -81,7 +81,7 @@ def _ci(stat: dict[str, float], digits: int = 1) -> str:
 
 # ----------------------------------------------------------------------------- figures
 
-def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict) -> list[str]:
+def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict, ties: dict) -> list[str]:
     import matplotlib
 
     if "matplotlib.pyplot" not in sys.modules:
@@ -143,6 +143,21 @@ def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict) -> list[s
     fig.tight_layout()
     save_figure(axes[0], out / "sweep_search_nodes.png")
     written.append("sweep_search_nodes.png")
+
+    example = ties["example"]
+    if example is not None:
+        from ..grid import Grid
+        from ..planner import Planner
+
+        grid = Grid(np.array([[ch == "#" for ch in row] for row in example["rows"]]))
+        goal = (grid.rows - 1, grid.cols - 1)
+        fig, axes = plt.subplots(1, 2, figsize=(8, 4.4))
+        for ax, heuristic in zip(axes, ("octile", "euclidean")):
+            r = Planner(grid, heuristic=heuristic).plan((0, 0), goal, trace=True)
+            plot_plan(grid, r, ax, title=f"{heuristic}, 8 neighbours: {r.expanded} expanded")
+        fig.tight_layout()
+        save_figure(axes[0], out / "ties_example.png")
+        written.append("ties_example.png")
     return written
 
 
@@ -238,7 +253,8 @@ def _claims(t1: dict, t2: dict, summary: dict) -> list[tuple[str, str, str]]:
     return rows
 
 
-def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict, figures: list[str], seconds: float) -> str:
+def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict, ties: dict, figures: list[str],
+            seconds: float) -> str:
     lines = [
         "# Reproduction of \"Research on Path Planning of Mobile Robot Based on Improved A* Algorithm\"",
         "",
@@ -322,6 +338,22 @@ def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict
             f"{ex['octile_expands_more_than_euclidean']} of {ex['maps']} maps. Octile's must-expand set "
             f"(g* + h < C*) is never larger than Euclidean's: {ex['must_expand_octile_subset_of_euclidean']}; "
             f"octile's extra expansions all lie on ties f = C*: {ex['octile_excess_within_ties']}.")
+    lines += ["", "### When octile expands more than Euclidean", "",
+              f"A separate scan of {ties['maps']} small seeded maps ({', '.join(f'{s}x{s}' for s in ties['sizes'])}, "
+              f"the same densities): octile expanded more cells than Euclidean on "
+              f"{ties['octile_expands_more']['8']} maps with 8 neighbours and {ties['octile_expands_more']['4']} with 4. "
+              "On every one of them octile's extra expansions lie on ties f = g* + h = C* "
+              f"({ties['octile_excess_within_ties']}): octile is exact wherever the straight octile route to the goal "
+              "is open, so many cells of many optimal paths tie at f = C*, and the tie-break (lowest h) cannot always "
+              "pick the branch that reaches the goal first; Euclidean is strictly below C* off the straight line, so "
+              "its f values separate the cells."]
+    if ties["example"] is not None:
+        ex = ties["example"]
+        lines += ["", f"Example ({ex['size']}x{ex['size']}, density {100 * ex['density']:.0f}%, map {ex['index']}): "
+                      f"octile expanded {ex['octile_expanded']} cells, {ex['octile_must_expand']} with f < C* and "
+                      f"{ex['octile_on_ties']} on ties; Euclidean expanded {ex['euclidean_expanded']}, "
+                      f"{ex['euclidean_must_expand']} of which have f < C* under Euclidean.", "",
+                  f"![ties]({figures[6]})"]
     lines += ["", "## The paper's claims", "", _table(["claim", "gridnav measures", "verdict"],
                                                       [list(c) for c in _claims(t1, t2, summary)]), ""]
     return "\n".join(lines) + "\n"
@@ -392,11 +424,12 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
     echo(f"octile optimal on {100 * summary['octile_optimal_fraction']:.1f}% of runs; Manhattan (8 neighbours) longer "
          f"than optimal on {100 * summary['manhattan_suboptimal_fraction']:.1f}% of maps")
 
-    figures = _figures(out, fig2, t1, t2, summary)
+    ties = tie_exceptions(seed)
+    figures = _figures(out, fig2, t1, t2, summary, ties)
     env = _environment()
     args = {"out": str(out), "maps": maps, "seed": seed}
     seconds = time.perf_counter() - began
-    atomic_write_text(out / "report.md", _report(args, env, fig2, t1, t2, summary, figures, seconds))
+    atomic_write_text(out / "report.md", _report(args, env, fig2, t1, t2, summary, ties, figures, seconds))
     results = _json_ready({
         "schema": "gridnav.paper/1",
         "arguments": {"maps": maps, "seed": seed, "jobs": jobs},
@@ -408,6 +441,7 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
         "paper": {"table1": PAPER["table1"],
                   "table2": [{"obstacles": k[0], "neighborhood": k[1], **v} for k, v in PAPER["table2"].items()]},
         "sweep": summary,
+        "ties": ties,
         "sweep_maps": [{k: v for k, v in r.items() if k != "map_text"} for r in records],
         "figures": figures,
         "seconds": seconds,

@@ -39,7 +39,7 @@ from ..planner import Planner
 from .maps import connected_random_map, optimal_lengths
 from .setups import HEURISTIC_ORDER
 
-__all__ = ["SIZES", "DENSITIES", "MapTask", "run_map", "run_sweep", "summarize", "mean_ci"]
+__all__ = ["SIZES", "DENSITIES", "MapTask", "run_map", "run_sweep", "summarize", "mean_ci", "tie_exceptions"]
 
 SIZES = (10, 50, 200)
 DENSITIES = (0.1, 0.2, 0.3, 0.4)
@@ -293,3 +293,54 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
 
 def _run(record: dict[str, Any], heuristic: str, neighborhood: int) -> dict[str, Any]:
     return next(x for x in record["runs"] if x["heuristic"] == heuristic and x["neighborhood"] == neighborhood)
+
+
+def tie_exceptions(seed: int, *, sizes: Iterable[int] = (6, 10), densities: Iterable[float] = DENSITIES,
+                   maps: int = 150) -> dict[str, Any]:
+    """How often octile expands more cells than Euclidean on one small map, and why.
+
+    Plans ``maps`` seeded maps per size x density with both heuristics (8 and 4
+    neighbours) and counts the maps where octile expands more. For each such
+    map it splits octile's expansions into those with ``g* + h < C*`` (every
+    A* with this heuristic expands them) and those on ties ``g* + h = C*``.
+    ``example`` is the first such map (its blocked rows as text) for a figure.
+
+    >>> scan = tie_exceptions(1, sizes=(6,), densities=(0.2,), maps=5)
+    >>> scan["maps"], scan["octile_excess_within_ties"]
+    (5, True)
+    """
+    total = 0
+    found: dict[int, list[dict[str, Any]]] = {4: [], 8: []}
+    explained = True
+    for size in sizes:
+        for density in densities:
+            for k in range(maps):
+                blocked, _ = connected_random_map(size, float(density), (seed, 3, size, round(density * 100), k))
+                grid = Grid(blocked)
+                goal = (size - 1, size - 1)
+                total += 1
+                for neighborhood in NEIGHBORHOODS:
+                    octile = Planner(grid, heuristic="octile", neighborhood=neighborhood).plan((0, 0), goal)
+                    euclid = Planner(grid, heuristic="euclidean", neighborhood=neighborhood).plan((0, 0), goal)
+                    if octile.expanded <= euclid.expanded:
+                        continue
+                    dist = optimal_lengths(grid, (0, 0), neighborhood)
+                    optimum = float(dist[goal])
+                    must_o, tie_o = _must_and_tie(dist, "octile", goal, optimum)
+                    must_e, tie_e = _must_and_tie(dist, "euclidean", goal, optimum)
+                    explained &= must_o <= must_e and must_o <= octile.expanded <= must_o + tie_o
+                    found[neighborhood].append({
+                        "size": size, "density": float(density), "index": k,
+                        "octile_expanded": int(octile.expanded), "euclidean_expanded": int(euclid.expanded),
+                        "octile_must_expand": must_o, "octile_on_ties": int(octile.expanded) - must_o,
+                        "octile_tie_cells": tie_o, "euclidean_must_expand": must_e, "euclidean_tie_cells": tie_e,
+                        "rows": ["".join("#" if b else "." for b in row) for row in blocked],
+                    })
+    return {
+        "maps": total, "sizes": list(sizes), "densities": [float(d) for d in densities],
+        "octile_expands_more": {str(n): len(v) for n, v in found.items()},
+        "fraction": {str(n): len(v) / total for n, v in found.items()},
+        "octile_excess_within_ties": bool(explained),
+        "examples": {str(n): v[:3] for n, v in found.items()},
+        "example": (found[8] or found[4] or [None])[0],
+    }
