@@ -209,47 +209,105 @@ def _sweep_rows(summary: dict, size: int) -> tuple[list[str], list[list[Any]]]:
 
 
 def _claims(t1: dict, t2: dict, summary: dict) -> list[tuple[str, str, str]]:
-    """(claim, what gridnav measures, verdict) rows, all numbers from this run."""
+    """(claim, what gridnav measures, verdict) rows; every number and verdict comes from this run."""
     def stat(size, heuristic, nb):
         return next(r for r in summary["statistics"] if r["size"] == size and r["heuristic"] == heuristic
                     and r["neighborhood"] == nb)
 
-    big = max(summary["sizes"])
+    def pct(new: float, old: float) -> str:
+        return f"{100 * (1 - new / old):.0f}%"
+
+    sizes = summary["sizes"]
+    big = max(sizes)
     rows = []
-    parts = []
-    for size in summary["sizes"]:
-        e = stat(size, "euclidean", 8)["search_nodes_vs_octile"]["mean"]
-        m = stat(size, "manhattan", 8)["search_nodes_vs_octile"]["mean"]
-        parts.append(f"{size}x{size}: Euclidean {e:.2f}x, Manhattan {m:.2f}x octile's")
-    rows.append(("Complex diagonal (octile) cuts search nodes by about 30%",
-                 "8 neighbours, mean search nodes relative to octile: " + "; ".join(parts),
-                 "holds against Euclidean (admissible, but below octile off the axes); not against Manhattan, "
-                 "which searches fewer cells because it overestimates with 8 neighbours"))
+
+    # 1. Search nodes.
+    ratios = {size: (stat(size, "euclidean", 8)["search_nodes_vs_octile"], stat(size, "manhattan", 8)["search_nodes_vs_octile"])
+              for size in sizes}
+    beats_euclid = all(e["ci95_low"] > 1 for e, _ in ratios.values())
+    beats_manhattan = all(m["ci95_low"] > 1 for _, m in ratios.values())
+    verdict = ("holds against Euclidean on every size (both admissible; octile is larger, so tighter, off the axes "
+               "and diagonals)" if beats_euclid else "does not hold against Euclidean on every size")
+    verdict += ("; also against Manhattan" if beats_manhattan else
+                "; not against Manhattan, which searches fewer cells because with 8 neighbours it overestimates "
+                "(it is not admissible) and pulls the search greedily to the goal")
+    rows.append(("Complex diagonal (octile) cuts search nodes by about 30% (Table 1: 45 Manhattan, 60 Euclidean, 39 octile)",
+                 "8 neighbours, per-map search nodes relative to octile's: "
+                 + "; ".join(f"{s}x{s}: Euclidean {e['mean']:.2f}x, Manhattan {m['mean']:.2f}x" for s, (e, m) in ratios.items()),
+                 verdict))
+
+    # 2. Path nodes and length.
     p8 = {h: stat(big, h, 8)["path_nodes"]["mean"] for h in setups.HEURISTIC_ORDER}
     l8 = {h: stat(big, h, 8)["length"]["mean"] for h in setups.HEURISTIC_ORDER}
+    equal = summary["octile_optimal_fraction"] == 1.0 and summary["euclidean_optimal_fraction"] == 1.0
+    verdict = ("does not hold: with the same neighbourhood every admissible heuristic returns an optimal path, so "
+               "octile and Euclidean lengths are equal on every map" if equal else
+               "octile or Euclidean missed the optimum on some run: investigate")
+    verdict += (f"; Manhattan's is longer than optimal on {100 * summary['manhattan_suboptimal_fraction']:.0f}% of "
+                f"8-neighbour maps (mean excess there {100 * stat(big, 'manhattan', 8)['mean_excess_when_suboptimal']:.1f}% "
+                f"at {big}x{big}), far from 20%")
     rows.append(("Octile cuts path nodes by 30% and path length by 20%",
-                 f"{big}x{big}, 8 neighbours, mean length: " + ", ".join(f"{h} {l8[h]:.2f}" for h in l8)
-                 + "; path nodes " + ", ".join(f"{h} {p8[h]:.1f}" for h in p8)
+                 f"{big}x{big}, 8 neighbours, mean length: " + ", ".join(f"{h} {v:.2f}" for h, v in l8.items())
+                 + "; path nodes " + ", ".join(f"{h} {v:.1f}" for h, v in p8.items())
                  + f". Octile and Euclidean optimal on {100 * summary['octile_optimal_fraction']:.0f}% / "
-                   f"{100 * summary['euclidean_optimal_fraction']:.0f}% of runs",
-                 "does not hold: with the same neighbourhood every admissible heuristic returns an optimal path, so "
-                 "octile and Euclidean lengths are equal; Manhattan's is longer on "
-                 f"{100 * summary['manhattan_suboptimal_fraction']:.0f}% of 8-neighbour maps, by a few per cent"))
-    eng = summary["engines"]
-    times = {h: stat(big, h, 8)["median_time_ms"][eng[0]] for h in setups.HEURISTIC_ORDER}
-    rows.append(("Octile cuts computing time by 45%",
-                 f"{big}x{big}, 8 neighbours, median ms ({eng[0]}): " + ", ".join(f"{h} {t:.2f}" for h, t in times.items()),
-                 "time follows the number of expanded cells: octile beats Euclidean; Manhattan, which expands the "
-                 "fewest, is the fastest (and the least exact)"))
+                   f"{100 * summary['euclidean_optimal_fraction']:.0f}% of runs", verdict))
+
+    # 3. Time.
+    for engine in summary["engines"]:
+        times = {h: stat(big, h, 8)["median_time_ms"][engine] for h in setups.HEURISTIC_ORDER}
+        fastest = min(times, key=times.get)
+        verdict = (f"octile is {pct(times['octile'], times['euclidean'])} faster than Euclidean"
+                   if times["octile"] < times["euclidean"] else "octile is not faster than Euclidean")
+        verdict += (f"; {fastest} is the fastest" + (" (it expands the fewest cells, and is the only one that "
+                    "returns longer paths)" if fastest == "manhattan" else ""))
+        rows.append((f"Octile cuts computing time by 45% ({engine} engine)",
+                     f"{big}x{big}, 8 neighbours, median ms: " + ", ".join(f"{h} {t:.2f}" for h, t in times.items()),
+                     verdict))
+
+    # 4. Table 1's cuts: a reading of where they can come from.
+    t1r = {(x["heuristic"], x["neighborhood"], x["corner_cutting"]): x for x in t1["rows"]}
+    lines = ((4, "never"), (8, "never"), (8, "always"))
+    ties = all(len({round(t1r[(h, n, c)]["length"], 9) for h in setups.HEURISTIC_ORDER}) == 1 for n, c in lines)
+    o = [t1r[("octile", n, c)] for n, c in lines]
+    rows.append(("(reading) Table 1's path-node and length cuts come from the heuristic",
+                 f"Table 1 map, octile: path nodes {o[0]['path_nodes']} / {o[1]['path_nodes']} / {o[2]['path_nodes']}, "
+                 f"length {o[0]['length']:.2f} / {o[1]['length']:.2f} / {o[2]['length']:.2f} with 4 neighbours / 8 / "
+                 "8 with corner cutting" + ("; the three heuristics give the same length on each line" if ties else ""),
+                 f"4 -> 8 neighbours cuts path nodes by {pct(o[1]['path_nodes'], o[0]['path_nodes'])} and length by "
+                 f"{pct(o[1]['length'], o[0]['length'])}; allowing corner cutting cuts them by a further "
+                 f"{pct(o[2]['path_nodes'], o[1]['path_nodes'])} and {pct(o[2]['length'], o[1]['length'])}. Cuts of "
+                 "the paper's size come from the neighbourhood or corner rule, not from the heuristic"))
+
+    # 5. Table 2.
     r = {(x["obstacles"], x["neighborhood"]): x for x in t2["rows"]}
+    e4, e8 = r[(False, 4)], r[(False, 8)]
+    exact = (e4["search_nodes"], e8["search_nodes"]) == (100, 44) and round(e8["length"], 2) == 12.73 and e4["length"] == 18
     rows.append(("Eight neighbours halve search nodes and cut length by a third (no obstacles: 100 vs 44, 18 vs 12.73)",
-                 f"empty 10x10: {r[(False, 4)]['search_nodes']} vs {r[(False, 8)]['search_nodes']} search nodes, "
-                 f"length {r[(False, 4)]['length']:.2f} vs {r[(False, 8)]['length']:.2f}",
-                 "holds, to the cell: 18 -> 9*sqrt(2) is a 29% cut, the octile heuristic is exact with 8 neighbours"))
+                 f"empty 10x10: {e4['search_nodes']} vs {e8['search_nodes']} search nodes, length "
+                 f"{e4['length']:.2f} vs {e8['length']:.2f}",
+                 ("holds, to the cell: the paper's numbers exactly" if exact else "differs from the paper's numbers")
+                 + f"; the length cut is {pct(e8['length'], e4['length'])} (18 -> 9*sqrt(2)), the octile heuristic is "
+                   "exact on an open 8-neighbour grid"))
+    b4, b8 = r[(True, 4)], r[(True, 8)]
+    direction = b8["search_nodes"] < b4["search_nodes"] and b8["length"] < b4["length"]
     rows.append(("With obstacles: 66 vs 40 search nodes, 18 vs 13.9 length",
-                 f"seeded obstacle map: {r[(True, 4)]['search_nodes']} vs {r[(True, 8)]['search_nodes']}, "
-                 f"length {r[(True, 4)]['length']:.2f} vs {r[(True, 8)]['length']:.2f}",
-                 "holds in direction; the exact numbers depend on the paper's unpublished map"))
+                 f"seeded obstacle map: {b4['search_nodes']} vs {b8['search_nodes']} search nodes, length "
+                 f"{b4['length']:.2f} vs {b8['length']:.2f}",
+                 ("holds in direction" if direction else "does not hold on this map")
+                 + "; the exact numbers depend on the paper's map, which is not published"))
+    parts, holds, cuts = [], True, []
+    for size in sizes:
+        four, eight = stat(size, "octile", 4), stat(size, "octile", 8)
+        cuts.append(1 - eight["length"]["mean"] / four["length"]["mean"])
+        holds &= eight["search_nodes"]["mean"] < four["search_nodes"]["mean"] and eight["length"]["mean"] < four["length"]["mean"]
+        parts.append(f"{size}x{size}: {four['search_nodes']['mean']:.0f} -> {eight['search_nodes']['mean']:.0f} search "
+                     f"nodes ({pct(eight['search_nodes']['mean'], four['search_nodes']['mean'])} fewer), length "
+                     f"{four['length']['mean']:.1f} -> {eight['length']['mean']:.1f} "
+                     f"({pct(eight['length']['mean'], four['length']['mean'])} shorter)")
+    rows.append(("Eight neighbours: smaller search range and shorter paths (over the sweep)",
+                 "octile, 4 -> 8 neighbours, means: " + "; ".join(parts),
+                 ("holds on every size" if holds else "does not hold on every size")
+                 + f"; the largest mean length cut is {100 * max(cuts):.0f}%, against 29% on the open map"))
     return rows
 
 
