@@ -85,12 +85,13 @@ def test_rerun_from_written_maps_gives_the_same_table1(paper_run):
         assert (again.visited, again.expanded, again.path_nodes) == (row["search_nodes"], row["expanded"], row["path_nodes"])
 
 
-@pytest.mark.parametrize("value", ["0", "-3", "many"])
-def test_bad_maps_is_one_line_error(tmp_path, capsys, value):
+@pytest.mark.parametrize("option, value", [("--maps", "0"), ("--maps", "-3"), ("--maps", "many"), ("--seed", "-1"),
+                                           ("--jobs", "0")])
+def test_bad_maps_seed_or_jobs_is_one_line_error(tmp_path, capsys, option, value):
     out = tmp_path / "out"
-    code, stdout, err = run_cli(["paper", "--out", str(out), "--maps", value], capsys)
+    code, stdout, err = run_cli(["paper", "--out", str(out), option, value], capsys)
     assert code == 2
-    assert err.count("\n") == 1 and err.startswith("gridnav: error:") and "--maps" in err
+    assert err.count("\n") == 1 and err.startswith("gridnav: error:") and option in err
     assert not out.exists()
 
 
@@ -102,3 +103,19 @@ def test_unwritable_out_is_one_line_error(tmp_path, capsys):
         assert code == 2
         assert err.count("\n") == 1 and err.startswith("gridnav: error:") and "--out" in err, err
     assert blocker.read_text() == "not a directory"
+
+
+def test_rerun_with_fewer_maps_leaves_no_stale_sweep_maps(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from gridnav.experiments import run_paper
+
+    keep = tmp_path / "maps" / "sweep" / "mine.txt"
+    keep.parent.mkdir(parents=True)
+    keep.write_text("not ours")
+    run_paper(tmp_path, maps=2, seed=1, echo=lambda line: None, sizes=(10,))
+    assert len(list((tmp_path / "maps" / "sweep").glob("*.map"))) == 8
+    results = run_paper(tmp_path, maps=1, seed=1, echo=lambda line: None, sizes=(10,))
+    assert len(list((tmp_path / "maps" / "sweep").glob("*.map"))) == 4 == results["sweep"]["maps"]
+    assert keep.read_text() == "not ours"

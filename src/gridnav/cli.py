@@ -288,7 +288,7 @@ def demo_command(out: Path) -> int:
               help="Directory for report.md, results.json, the figures and the maps (created if absent).")
 @click.option("--maps", type=click.IntRange(min=1), default=None,
               help="Sweep maps per map size and obstacle density (default 25).")
-@click.option("--seed", type=int, default=None, help="Seed of every generated map (default 2023).")
+@click.option("--seed", type=click.IntRange(min=0), default=None, help="Seed of every generated map (default 2023).")
 @click.option("--jobs", type=click.IntRange(min=1), default=None,
               help="Processes for the sweep (default: up to 2, the CPUs available).")
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar on stderr.")

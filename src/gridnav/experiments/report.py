@@ -475,6 +475,11 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
             atomic_write_text(out / "maps" / "sweep" / f"{r['name']}.map", r["map_text"])
             scen.append(f"0\t{r['name']}.map\t{size}\t{size}\t0\t0\t{size - 1}\t{size - 1}\t{r['optimum']['8']:.8f}")
         atomic_write_text(out / "maps" / "sweep" / f"sweep-{size}x{size}.scen", "\n".join(scen) + "\n")
+    # A rerun with fewer maps into the same directory must not leave an older run's maps behind.
+    current = {f"{r['name']}.map" for r in records} | {f"sweep-{size}x{size}.scen" for size in summary["sizes"]}
+    for stale in (out / "maps" / "sweep").glob("sweep-*"):
+        if stale.name not in current and stale.suffix in (".map", ".scen"):
+            stale.unlink()
     echo(f"Sweep: {summary['maps']} maps, {maps} per size x density; mean [95% CI]")
     for size in summary["sizes"]:
         echo(f"{size}x{size}")
