@@ -105,17 +105,20 @@ def test_unwritable_out_is_one_line_error(tmp_path, capsys):
     assert blocker.read_text() == "not a directory"
 
 
-def test_rerun_with_fewer_maps_leaves_no_stale_sweep_maps(tmp_path):
-    import matplotlib
+def test_rewriting_sweep_maps_leaves_no_stale_ones(tmp_path):
+    from gridnav.experiments import run_sweep
+    from gridnav.experiments.report import write_sweep_maps
 
-    matplotlib.use("Agg")
-    from gridnav.experiments import run_paper
-
-    keep = tmp_path / "maps" / "sweep" / "mine.txt"
-    keep.parent.mkdir(parents=True)
+    directory = tmp_path / "sweep"
+    keep = directory / "mine.txt"
+    directory.mkdir()
     keep.write_text("not ours")
-    run_paper(tmp_path, maps=2, seed=1, echo=lambda line: None, sizes=(10,))
-    assert len(list((tmp_path / "maps" / "sweep").glob("*.map"))) == 8
-    results = run_paper(tmp_path, maps=1, seed=1, echo=lambda line: None, sizes=(10,))
-    assert len(list((tmp_path / "maps" / "sweep").glob("*.map"))) == 4 == results["sweep"]["maps"]
+    write_sweep_maps(directory, run_sweep(2, seed=1, sizes=(10,), densities=(0.2,)))
+    assert sorted(p.name for p in directory.glob("*.map")) == ["sweep-10x10-d20-000.map", "sweep-10x10-d20-001.map"]
+    write_sweep_maps(directory, run_sweep(1, seed=1, sizes=(10,), densities=(0.2,)))
+    assert sorted(p.name for p in directory.glob("sweep-*")) == ["sweep-10x10-d20-000.map", "sweep-10x10.scen"]
     assert keep.read_text() == "not ours"
+    from gridnav import load_scenarios
+
+    (scenario,) = load_scenarios(directory / "sweep-10x10.scen")
+    assert (scenario.start, scenario.goal) == ((0, 0), (9, 9)) and scenario.optimal_length >= 9 * 2 ** 0.5 - 1e-9

@@ -23,7 +23,7 @@ from ..io.atomic import atomic_write_text
 from . import setups
 from .sweep import run_sweep, summarize, tie_exceptions
 
-__all__ = ["run_paper", "DEFAULT_MAPS", "DEFAULT_SEED", "PAPER", "check_output_dir"]
+__all__ = ["run_paper", "DEFAULT_MAPS", "DEFAULT_SEED", "PAPER", "check_output_dir", "write_sweep_maps"]
 
 DEFAULT_MAPS = 25
 DEFAULT_SEED = 2023
@@ -429,6 +429,26 @@ def _json_ready(value: Any) -> Any:
     return value
 
 
+def write_sweep_maps(directory: Path, records: list[dict[str, Any]]) -> None:
+    """Write each sweep map as ``NAME.map`` and one ``sweep-NxN.scen`` per size into ``directory``.
+
+    Files named ``sweep-*.map`` / ``sweep-*.scen`` left by an earlier run and
+    not part of this one are removed, so the directory holds exactly this run.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    sizes = sorted({r["size"] for r in records})
+    for size in sizes:
+        scen = ["version 1"]
+        for r in (r for r in records if r["size"] == size):
+            atomic_write_text(directory / f"{r['name']}.map", r["map_text"])
+            scen.append(f"0\t{r['name']}.map\t{size}\t{size}\t0\t0\t{size - 1}\t{size - 1}\t{r['optimum']['8']:.8f}")
+        atomic_write_text(directory / f"sweep-{size}x{size}.scen", "\n".join(scen) + "\n")
+    current = {f"{r['name']}.map" for r in records} | {f"sweep-{size}x{size}.scen" for size in sizes}
+    for stale in directory.glob("sweep-*"):
+        if stale.name not in current and stale.suffix in (".map", ".scen"):
+            stale.unlink()
+
+
 def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, jobs: int = 1,
               echo: Callable[[str], None] = print, progress: bool = False,
               sizes: tuple[int, ...] | None = None) -> dict[str, Any]:
@@ -468,18 +488,7 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
     kwargs = {} if sizes is None else {"sizes": sizes}
     records = run_sweep(maps, seed, jobs=jobs, progress=wrap, **kwargs)
     summary = summarize(records)
-    for size in summary["sizes"]:
-        rows = [r for r in records if r["size"] == size]
-        scen = ["version 1"]
-        for r in rows:
-            atomic_write_text(out / "maps" / "sweep" / f"{r['name']}.map", r["map_text"])
-            scen.append(f"0\t{r['name']}.map\t{size}\t{size}\t0\t0\t{size - 1}\t{size - 1}\t{r['optimum']['8']:.8f}")
-        atomic_write_text(out / "maps" / "sweep" / f"sweep-{size}x{size}.scen", "\n".join(scen) + "\n")
-    # A rerun with fewer maps into the same directory must not leave an older run's maps behind.
-    current = {f"{r['name']}.map" for r in records} | {f"sweep-{size}x{size}.scen" for size in summary["sizes"]}
-    for stale in (out / "maps" / "sweep").glob("sweep-*"):
-        if stale.name not in current and stale.suffix in (".map", ".scen"):
-            stale.unlink()
+    write_sweep_maps(out / "maps" / "sweep", records)
     echo(f"Sweep: {summary['maps']} maps, {maps} per size x density; mean [95% CI]")
     for size in summary["sizes"]:
         echo(f"{size}x{size}")
