@@ -176,9 +176,12 @@ def _environment() -> dict[str, Any]:
 
 
 def _table1_rows(t1: dict) -> tuple[list[str], list[list[Any]]]:
-    headers = ["heuristic", "nbhd", "corners", "search nodes", "expanded", "path nodes", "length", "time ms"]
+    engines = list(t1["rows"][0]["time_ms_by_engine"])
+    headers = ["heuristic", "nbhd", "corners", "search nodes", "expanded", "path nodes", "length", "time ms",
+               *[f"ms {e}" for e in engines]]
     return headers, [[r["heuristic"], r["neighborhood"], r["corner_cutting"], r["search_nodes"], r["expanded"],
-                      r["path_nodes"], r["length"], f"{r['time_ms']:.3f}"] for r in t1["rows"]]
+                      r["path_nodes"], r["length"], f"{r['time_ms']:.3f}",
+                      *[f"{r['time_ms_by_engine'][e]:.3f}" for e in engines]] for r in t1["rows"]]
 
 
 def _table2_rows(t2: dict) -> tuple[list[str], list[list[Any]]]:
@@ -338,7 +341,7 @@ def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict
         "## Table 1 / Fig. 4: three heuristics on one 10x10 obstacle map",
         "",
         f"Map `maps/table1.map` (30% obstacles, seed {args['seed']}, {t1['draws']} draw(s) to join the corners). "
-        "Time: median of repeated queries after a warm-up, default engine.",
+        "Time: median of 15 repeated queries after a warm-up, on the default engine (`time ms`) and on each engine.",
         "",
         _table(*_table1_rows(t1)),
         "",
