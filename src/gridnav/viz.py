@@ -3,6 +3,17 @@
 Obstacles are black, searched cells light green (expanded cells a darker
 green), the path red dots joined by a line, the start a red star and the goal a
 green star.
+
+>>> import matplotlib; matplotlib.use("Agg")
+>>> import numpy as np, gridnav
+>>> grid = gridnav.Grid(np.zeros((4, 5), dtype=bool))
+>>> result = gridnav.plan(grid, (0, 0), (3, 4), neighborhood=4, heuristic="manhattan", trace=True)
+>>> ax = plot_values(grid, result)               # F, G, H per visited cell, side = 10
+>>> sorted({t.get_text() for t in ax.texts})[:3]
+['0', '10', '20']
+>>> type(plot_plan(grid, result)).__name__
+'Axes'
+>>> import matplotlib.pyplot as plt; plt.close("all")
 """
 
 from __future__ import annotations
