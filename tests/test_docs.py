@@ -52,14 +52,16 @@ def test_console_examples_run_with_their_documented_exit_code(page):
     import subprocess
     import sys
 
-    from conftest import require_shared_data
+    from conftest import require_shared_data, shared_data_dir
 
     examples = list(console_examples(page))
     assert examples, f"{page} shows no console example"
-    if any("shared/data" in " ".join(cmd) for cmd, _ in examples):
+    if any("../shared/data" in " ".join(cmd) for cmd, _ in examples):
         require_shared_data()
+    data = str(shared_data_dir())
     for command, code in examples:
-        argv = [sys.executable, "-m", "gridnav.cli", *command[1:]]
+        # the docs name the data where a checkout finds it; GRIDNAV_DATA may move it
+        argv = [sys.executable, "-m", "gridnav.cli", *(a.replace("../shared/data", data) for a in command[1:])]
         proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=300)
         assert proc.returncode == code, (command, proc.stderr)
         assert "Traceback" not in proc.stderr
