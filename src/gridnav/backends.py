@@ -70,3 +70,12 @@ def _python_loader() -> EngineFactory:
 
 
 register_backend("python", _python_loader)
+
+
+def _numba_loader() -> EngineFactory:
+    from ._kernels.engine import NumbaEngine  # imports numba: only when a numba engine is built
+
+    return NumbaEngine
+
+
+register_backend("numba", _numba_loader, preferred=True)

@@ -1,0 +1,225 @@
+"""The ``numba`` engine: per-map workspace + the compiled kernels of :mod:`.grid_search`.
+
+One :class:`NumbaEngine` is built per :class:`gridnav.Planner` (so per map and
+set of options). It pads and flattens the map once and keeps a workspace that
+every query reuses without clearing it (generation stamps), so a query costs
+only the cells it touches.
+
+Workspace, per cell of the map padded by one ring (``(rows + 2) * (cols + 2)``):
+
+========== ======= ==========================================================
+array      bytes   what
+========== ======= ==========================================================
+passable   1       the padded map (0 = blocked or the ring)
+stamp      4       generation stamp: reached / closed in the current query
+g          8       cost from the start (read only where the stamp is current)
+parent     4       padded index of the parent
+cost       8       entry costs, only for grids with a cost array
+queue      4       FIFO, only for ``bfs``
+========== ======= ==========================================================
+
+That is 17 bytes per cell (25 with costs, 21 for BFS), plus the open list:
+32 bytes per heap row (f key, h key, insertion number, cell), which starts at
+1024 rows and doubles when full, so it is sized by the largest search, not by
+the map.
+
+Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
+kernel runs in chunks of :data:`CHUNK_EXPANSIONS` expansions and this wrapper
+reads the clock between chunks (the kernel's state lives in its arrays, so a
+chunk resumes exactly where the last one stopped). A search therefore stops at
+most one chunk (well under a millisecond of work) after its deadline.
+
+>>> import numpy as np
+>>> from gridnav import Grid, Planner
+>>> planner = Planner(Grid(np.zeros((10, 10), dtype=bool)), backend="numba")
+>>> result = planner.plan((0, 0), (9, 9))
+>>> result.backend, result.path_nodes, round(result.cost, 4)
+('numba', 10, 12.7279)
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..grid import Cell, Grid
+from ..heuristics import HEURISTICS
+from ..neighborhoods import CORNER_RULES, SQRT2, neighbor_offsets
+from ..options import PlanOptions
+from ..result import PlanResult, PlanStatus
+from . import grid_search as k
+
+__all__ = ["NumbaEngine", "CHUNK_EXPANSIONS", "INITIAL_HEAP_ROWS", "workspace_bytes_per_cell"]
+
+# Expansions between two readings of the clock when a time limit is set.
+CHUNK_EXPANSIONS = 4096
+# Heap rows allocated up front; the heap doubles whenever one more expansion might not fit.
+INITIAL_HEAP_ROWS = 1024
+# Largest generation before the stamps are cleared (2 * gen + 1 must fit an int32).
+MAX_GENERATION = 2**30 - 1
+_NO_BUDGET = 2**62
+
+_STATUS = {
+    k.FOUND: PlanStatus.FOUND,
+    k.NO_PATH: PlanStatus.NO_PATH,
+    k.LIMIT_REACHED: PlanStatus.LIMIT_REACHED,
+}
+_EMPTY_PATH = np.zeros((0, 2), dtype=np.int64)
+_EMPTY_PATH.setflags(write=False)
+
+
+def workspace_bytes_per_cell(has_cost: bool, bfs: bool) -> int:
+    """Bytes of workspace per padded cell (the heap comes on top, sized by the search)."""
+    return 1 + 4 + 8 + 4 + (8 if has_cost else 0) + (4 if bfs else 0)
+
+
+def flat_offsets(neighborhood: int, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``offsets`` (``O_*`` blocks) and ``steps`` arrays of the kernels for a padded width."""
+    offsets = np.zeros(k.N_OFFSETS, dtype=np.int64)
+    steps = np.zeros(8, dtype=np.float64)
+    for i, (dr, dc, step) in enumerate(neighbor_offsets(neighborhood)):
+        offsets[k.O_FLAT + i] = dr * width + dc
+        offsets[k.O_SIDE_ROW + i] = dr * width
+        offsets[k.O_SIDE_COL + i] = dc
+        offsets[k.O_DR + i] = dr
+        offsets[k.O_DC + i] = dc
+        steps[i] = step
+    return offsets, steps
+
+
+class NumbaEngine:
+    """Plans on one grid with one set of options, in compiled code, reusing its workspace.
+
+    Gives the same status, path, cost, ``expanded`` and ``visited`` as the
+    reference engine on every problem (the tests check it). Traced queries are
+    not compiled: :class:`gridnav.Planner` hands them to the reference engine.
+    """
+
+    name = "numba"
+    supports_trace = False
+
+    def __init__(self, grid: Grid, options: PlanOptions):
+        self.grid = grid
+        self.options = options
+        rows, cols = grid.shape
+        self.width = width = cols + 2
+        cells = (rows + 2) * width
+        passable = np.zeros((rows + 2, width), dtype=np.uint8)
+        passable[1:-1, 1:-1] = ~grid.blocked
+        self._passable = passable.reshape(-1)
+        if grid.cost is None:
+            self._cost = np.zeros(1, dtype=np.float64)
+        else:
+            cost = np.ones((rows + 2, width), dtype=np.float64)
+            cost[1:-1, 1:-1] = grid.cost
+            self._cost = cost.reshape(-1)
+        self._offsets, self._steps = flat_offsets(options.neighborhood, width)
+        self._bfs = options.algorithm == "bfs"
+        # np.zeros maps zeroed pages lazily; np.empty is never read where the stamp is stale.
+        self._stamp = np.zeros(cells, dtype=np.int32)
+        self._g = np.empty(cells, dtype=np.float64)
+        self._parent = np.empty(cells, dtype=np.int32)
+        if self._bfs:
+            self._queue = np.empty(cells, dtype=np.int32)
+            self._heap = None
+        else:
+            self._queue = None
+            self._heap = np.empty((min(INITIAL_HEAP_ROWS, max(cells, 16)), 4), dtype=np.int64)
+        self._generation = 0
+        template = np.zeros(k.N_INTS, dtype=np.int64)
+        template[k.I_WIDTH] = width
+        template[k.I_NEIGHBORS] = options.neighborhood
+        template[k.I_RULE] = CORNER_RULES[options.corner_cutting]
+        template[k.I_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
+        template[k.I_GREEDY] = 1 if options.algorithm == "greedy" else 0
+        template[k.I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
+        template[k.I_HAS_COST] = 0 if grid.cost is None else 1
+        self._template = template
+        self._floats = np.array([options.weight, grid.min_cost], dtype=np.float64)
+
+    @property
+    def workspace_bytes(self) -> int:
+        """Bytes held now: the per-cell arrays plus the heap as it has grown so far."""
+        arrays = [self._passable, self._stamp, self._g, self._parent]
+        if self.grid.cost is not None:
+            arrays.append(self._cost)
+        arrays.append(self._queue if self._bfs else self._heap)
+        return int(sum(a.nbytes for a in arrays))
+
+    def _next_generation(self) -> int:
+        if self._generation >= MAX_GENERATION:
+            self._stamp[:] = 0  # once every billion queries
+            self._generation = 0
+        self._generation += 1
+        return self._generation
+
+    def _run(self, ints: np.ndarray, budget: int) -> int:
+        if self._bfs:
+            return k.breadth_first(
+                self._passable, self._cost, self._offsets, self._steps, ints,
+                self._stamp, self._g, self._parent, self._queue, budget,
+            )
+        while True:
+            status = k.best_first(
+                self._passable, self._cost, self._offsets, self._steps, ints, self._floats,
+                self._stamp, self._g, self._parent, self._heap, budget,
+            )
+            if status != k.HEAP_FULL:
+                return status
+            grown = np.empty((2 * self._heap.shape[0], 4), dtype=np.int64)
+            size = ints[k.I_SIZE]
+            grown[:size] = self._heap[:size]
+            self._heap = grown
+
+    def plan(self, start: Cell, goal: Cell, trace: bool = False) -> PlanResult:
+        """Plan one query; ``start`` and ``goal`` are validated in-bounds ``(row, col)``."""
+        if trace:
+            from ..search.engine import PythonEngine
+
+            return PythonEngine(self.grid, self.options).plan(start, goal, trace=True)
+        began = time.perf_counter()
+        blocked = self.grid.blocked
+        algorithm = self.options.algorithm
+        if blocked[start]:
+            return _unsolved(PlanStatus.START_BLOCKED, 0, 0, time.perf_counter() - began, algorithm)
+        if blocked[goal]:
+            return _unsolved(PlanStatus.GOAL_BLOCKED, 0, 0, time.perf_counter() - began, algorithm)
+        width = self.width
+        ints = self._template.copy()
+        ints[k.I_START] = (start[0] + 1) * width + start[1] + 1
+        goal_index = (goal[0] + 1) * width + goal[1] + 1
+        ints[k.I_GOAL] = goal_index
+        ints[k.I_GEN] = self._next_generation()
+
+        limit = self.options.time_limit_s
+        if limit is None:
+            status = self._run(ints, _NO_BUDGET)
+        else:
+            deadline = began + limit
+            status = self._run(ints, 0)  # only puts the start in the open list
+            while status == k.PAUSED:
+                if time.perf_counter() > deadline:
+                    status = k.LIMIT_REACHED
+                    break
+                status = self._run(ints, CHUNK_EXPANSIONS)
+
+        expanded = int(ints[k.I_EXPANDED])
+        visited = int(ints[k.I_VISITED])
+        if status != k.FOUND:
+            return _unsolved(_STATUS[status], expanded, visited, time.perf_counter() - began, algorithm)
+        path, diagonal = k.trace_path(self._parent, goal_index, width)
+        steps = len(path) - 1
+        length = 0.0 if steps < 1 else (steps - diagonal) + diagonal * SQRT2  # result.path_length
+        return PlanResult(
+            status=PlanStatus.FOUND, path=path, length=length, cost=float(self._g[goal_index]),
+            expanded=expanded, visited=visited, time_s=time.perf_counter() - began,
+            algorithm=algorithm, backend=self.name,
+        )
+
+
+def _unsolved(status: PlanStatus, expanded: int, visited: int, time_s: float, algorithm: str) -> PlanResult:
+    return PlanResult(
+        status=status, path=_EMPTY_PATH, length=float("nan"), cost=float("nan"),
+        expanded=expanded, visited=visited, time_s=time_s, algorithm=algorithm, backend=NumbaEngine.name,
+    )

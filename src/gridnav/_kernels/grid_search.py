@@ -1,0 +1,388 @@
+"""Compiled search loops: A*, Dijkstra, greedy best-first and BFS on a padded grid.
+
+Arrays in, arrays out, no Python objects in the loop. Every rule is the one of
+the reference engine (:mod:`gridnav.search`), restated for flat arrays:
+
+* The map is padded with one ring of blocked cells and flattened, so a cell is
+  one integer ``i = (row + 1) * width + (col + 1)`` and a neighbour is
+  ``i + OFFSET``: no bounds checks in the loop, the ring stops every move off
+  the map.
+* Neighbours are relaxed in the order of :data:`gridnav.neighborhoods.OFFSETS`.
+* The open list is a binary heap of rows ``(f key, h key, insertion number,
+  cell)`` compared in that order (:mod:`gridnav.tiebreak`), with lazy
+  deletion: an entry whose cell is already closed is skipped, exactly as the
+  reference skips it.
+* Per-query state costs nothing to reset: ``stamp[i]`` holds ``2 * gen`` when
+  the cell was reached in query ``gen`` and ``2 * gen + 1`` once it is closed;
+  any smaller value means "not reached in this query", so ``g`` and ``parent``
+  of such a cell are never read.
+
+A search can stop before it ends and be resumed by calling the kernel again
+with the same arrays: after ``budget`` expansions (so the caller can read the
+clock, which compiled code cannot) and when the heap has no room for one more
+expansion's pushes (so the caller can grow it; the kernel never allocates).
+
+The integer state vector ``ints`` and the float vector ``floats`` are indexed
+by the ``I_*`` and ``F_*`` constants below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..neighborhoods import SQRT2
+from ..tiebreak import QUANTUM_SCALE
+from ._jit import njit
+
+# --- layout of ``ints`` (int64) ------------------------------------------------
+I_START = 0          # padded index of the start
+I_GOAL = 1           # padded index of the goal
+I_WIDTH = 2          # padded width (cols + 2)
+I_NEIGHBORS = 3      # 4 or 8
+I_RULE = 4           # corner rule code (neighborhoods.CORNER_RULES)
+I_HEURISTIC = 5      # heuristic code (heuristics.HEURISTICS[...].code)
+I_GREEDY = 6         # 1: priority h and first parent kept
+I_MAX_EXPANSIONS = 7  # -1: no limit
+I_HAS_COST = 8       # 1: the cost array holds entry costs
+I_GEN = 9            # generation of this query (>= 1)
+I_EXPANDED = 10      # state: cells closed so far
+I_VISITED = 11       # state: distinct cells that entered the open list
+I_COUNTER = 12       # state: insertions so far (the tie-break's last key)
+I_SIZE = 13          # state: heap entries / BFS queue tail
+I_HEAD = 14          # state: BFS queue head
+I_STARTED = 15       # state: 1 once the start is in the open list
+N_INTS = 16
+
+# --- layout of ``floats`` (float64) ---------------------------------------------
+F_WEIGHT = 0
+F_H_SCALE = 1
+N_FLOATS = 2
+
+# --- what a kernel call returns ---------------------------------------------------
+FOUND = 0
+NO_PATH = 1
+LIMIT_REACHED = 2
+PAUSED = 3     # ``budget`` expansions done: read the clock, call again
+HEAP_FULL = 4  # grow the heap (keep its rows), call again
+
+# --- layout of ``offsets`` (int64): five blocks of 8, one entry per OFFSETS row --
+O_FLAT = 0       # d_row * width + d_col
+O_SIDE_ROW = 8   # flat offset of the side cell (r + d_row, c), diagonals only
+O_SIDE_COL = 16  # flat offset of the side cell (r, c + d_col), diagonals only
+O_DR = 24        # d_row
+O_DC = 32        # d_col
+N_OFFSETS = 40
+
+# Room one expansion needs in the heap: one push per neighbour.
+PUSHES_PER_EXPANSION = 8
+
+_OCTILE_DIAGONAL = SQRT2 - 2.0
+
+# Heuristic codes, as in heuristics.HEURISTICS.
+H_MANHATTAN = 0
+H_EUCLIDEAN = 1
+H_OCTILE = 2
+H_CHEBYSHEV = 3
+H_ZERO = 4
+
+
+@njit(cache=True, inline="always")
+def _key(value):
+    """tiebreak.priority_key: the same float operations, then an int64."""
+    return np.int64(math.floor(value * QUANTUM_SCALE + 0.5))
+
+
+@njit(cache=True, inline="always")
+def _estimate(code, dr, dc):
+    """heuristics.py's five formulas on absolute differences, same operations in the same order."""
+    if code == H_OCTILE:
+        return _OCTILE_DIAGONAL * float(min(dr, dc)) + float(dr + dc)
+    if code == H_MANHATTAN:
+        return float(dr + dc)
+    if code == H_EUCLIDEAN:
+        return math.sqrt(float(dr * dr + dc * dc))
+    if code == H_CHEBYSHEV:
+        return float(max(dr, dc))
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _less(heap, a, b):
+    """Whether heap row ``a`` pops before row ``b``: lower f key, then h key, then insertion."""
+    if heap[a, 0] != heap[b, 0]:
+        return heap[a, 0] < heap[b, 0]
+    if heap[a, 1] != heap[b, 1]:
+        return heap[a, 1] < heap[b, 1]
+    return heap[a, 2] < heap[b, 2]
+
+
+@njit(cache=True)
+def _push(heap, size, fkey, hkey, order, cell):
+    """Insert a row into the heap of ``size`` rows (room is guaranteed); return the new size."""
+    i = size
+    # Sift up: move parents down until the new row's place is found.
+    while i > 0:
+        p = (i - 1) >> 1
+        if heap[p, 0] < fkey or (heap[p, 0] == fkey and (heap[p, 1] < hkey or (heap[p, 1] == hkey and heap[p, 2] < order))):
+            break
+        heap[i, 0] = heap[p, 0]
+        heap[i, 1] = heap[p, 1]
+        heap[i, 2] = heap[p, 2]
+        heap[i, 3] = heap[p, 3]
+        i = p
+    heap[i, 0] = fkey
+    heap[i, 1] = hkey
+    heap[i, 2] = order
+    heap[i, 3] = cell
+    return size + 1
+
+
+@njit(cache=True)
+def _pop(heap, size):
+    """Remove the first row; return its cell. ``size`` is the count before the pop."""
+    cell = heap[0, 3]
+    last = size - 1
+    if last == 0:
+        return cell
+    fkey = heap[last, 0]
+    hkey = heap[last, 1]
+    order = heap[last, 2]
+    node = heap[last, 3]
+    i = 0
+    # Sift the former last row down from the root.
+    while True:
+        child = 2 * i + 1
+        if child >= last:
+            break
+        right = child + 1
+        if right < last and _less(heap, right, child):
+            child = right
+        cf = heap[child, 0]
+        if cf > fkey or (cf == fkey and (heap[child, 1] > hkey or (heap[child, 1] == hkey and heap[child, 2] > order))):
+            break
+        heap[i, 0] = cf
+        heap[i, 1] = heap[child, 1]
+        heap[i, 2] = heap[child, 2]
+        heap[i, 3] = heap[child, 3]
+        i = child
+    heap[i, 0] = fkey
+    heap[i, 1] = hkey
+    heap[i, 2] = order
+    heap[i, 3] = node
+    return cell
+
+
+@njit(cache=True)
+def _diagonal_allowed(passable, cell, side_row, side_col, rule):
+    """neighborhoods.diagonal_allowed on the side cells ``cell + side_row`` and ``cell + side_col``."""
+    if rule == 2:
+        return True
+    a = passable[cell + side_row] != 0
+    b = passable[cell + side_col] != 0
+    if rule == 0:
+        return a and b
+    return a or b
+
+
+@njit(cache=True)
+def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, heap, budget):
+    """A* / Dijkstra (``I_GREEDY`` = 0) or greedy best-first search (1), resumable.
+
+    ``offsets`` (laid out as the ``O_*`` blocks) and ``steps`` (step lengths)
+    follow the rows of :data:`gridnav.neighborhoods.OFFSETS`. Returns one of ``FOUND``,
+    ``NO_PATH``, ``LIMIT_REACHED``, ``PAUSED``, ``HEAP_FULL``.
+    """
+    width = ints[I_WIDTH]
+    goal = ints[I_GOAL]
+    goal_r = goal // width
+    goal_c = goal - goal_r * width
+    n_nbrs = ints[I_NEIGHBORS]
+    rule = ints[I_RULE]
+    hcode = ints[I_HEURISTIC]
+    greedy = ints[I_GREEDY] != 0
+    max_exp = ints[I_MAX_EXPANSIONS]
+    has_cost = ints[I_HAS_COST] != 0
+    seen = 2 * ints[I_GEN]
+    closed = seen + 1
+    weight = floats[F_WEIGHT]
+    h_scale = floats[F_H_SCALE]
+    capacity = heap.shape[0]
+
+    expanded = ints[I_EXPANDED]
+    visited = ints[I_VISITED]
+    counter = ints[I_COUNTER]
+    size = ints[I_SIZE]
+
+    # 1) The open list starts with the start, G = 0.
+    if ints[I_STARTED] == 0:
+        start = ints[I_START]
+        sr = start // width
+        sc = start - sr * width
+        h0 = _estimate(hcode, abs(sr - goal_r), abs(sc - goal_c)) * h_scale
+        f0 = h0 if greedy else weight * h0
+        stamp[start] = seen
+        g[start] = 0.0
+        parent[start] = -1
+        size = _push(heap, 0, _key(f0), _key(h0), counter, start)
+        counter += 1
+        visited = 1
+        ints[I_STARTED] = 1
+
+    status = NO_PATH
+    done = 0
+    while size > 0:
+        if done >= budget:
+            status = PAUSED
+            break
+        if size + PUSHES_PER_EXPANSION > capacity:
+            status = HEAP_FULL
+            break
+        # 2) Take the lowest F off the open list; skip stale entries of closed cells.
+        node = _pop(heap, size)
+        size -= 1
+        if stamp[node] == closed:
+            continue
+        if max_exp >= 0 and expanded >= max_exp:
+            status = LIMIT_REACHED
+            break
+        # 3) Close it; stop once the goal is closed.
+        stamp[node] = closed
+        expanded += 1
+        done += 1
+        if node == goal:
+            status = FOUND
+            break
+        # 4) Relax every free, unclosed neighbour the corner rule allows.
+        node_r = node // width
+        node_c = node - node_r * width
+        g_node = g[node]
+        for k in range(n_nbrs):
+            v = node + offsets[k]
+            if passable[v] == 0:
+                continue
+            sv = stamp[v]
+            if sv == closed:
+                continue
+            if k >= 4 and not _diagonal_allowed(passable, node, offsets[O_SIDE_ROW + k], offsets[O_SIDE_COL + k], rule):
+                continue
+            if has_cost:
+                new_g = g_node + steps[k] * cost[v]
+            else:
+                new_g = g_node + steps[k] * 1.0
+            if sv >= seen and (greedy or new_g >= g[v]):
+                continue
+            if sv < seen:
+                visited += 1
+                stamp[v] = seen
+            g[v] = new_g
+            parent[v] = node
+            vr = node_r + offsets[O_DR + k]
+            vc = node_c + offsets[O_DC + k]
+            h = _estimate(hcode, abs(vr - goal_r), abs(vc - goal_c)) * h_scale
+            f = h if greedy else new_g + weight * h
+            size = _push(heap, size, _key(f), _key(h), counter, v)
+            counter += 1
+
+    ints[I_EXPANDED] = expanded
+    ints[I_VISITED] = visited
+    ints[I_COUNTER] = counter
+    ints[I_SIZE] = size
+    return status
+
+
+@njit(cache=True)
+def breadth_first(passable, cost, offsets, steps, ints, stamp, g, parent, queue, budget):
+    """Breadth-first search on the FIFO ``queue`` (one slot per cell), resumable.
+
+    A cell is discovered once and keeps its first parent; ``g`` is the true
+    cost (step x entry cost) of the path found. Returns ``FOUND``,
+    ``NO_PATH``, ``LIMIT_REACHED`` or ``PAUSED``.
+    """
+    width = ints[I_WIDTH]
+    goal = ints[I_GOAL]
+    n_nbrs = ints[I_NEIGHBORS]
+    rule = ints[I_RULE]
+    max_exp = ints[I_MAX_EXPANSIONS]
+    has_cost = ints[I_HAS_COST] != 0
+    seen = 2 * ints[I_GEN]
+    expanded = ints[I_EXPANDED]
+    head = ints[I_HEAD]
+    tail = ints[I_SIZE]
+
+    if ints[I_STARTED] == 0:
+        start = ints[I_START]
+        stamp[start] = seen
+        g[start] = 0.0
+        parent[start] = -1
+        queue[0] = start
+        head = 0
+        tail = 1
+        ints[I_STARTED] = 1
+
+    status = NO_PATH
+    done = 0
+    while head < tail:
+        if done >= budget:
+            status = PAUSED
+            break
+        node = queue[head]
+        head += 1
+        if max_exp >= 0 and expanded >= max_exp:
+            status = LIMIT_REACHED
+            break
+        expanded += 1
+        done += 1
+        if node == goal:
+            status = FOUND
+            break
+        g_node = g[node]
+        for k in range(n_nbrs):
+            v = node + offsets[k]
+            if passable[v] == 0 or stamp[v] >= seen:
+                continue
+            if k >= 4 and not _diagonal_allowed(passable, node, offsets[O_SIDE_ROW + k], offsets[O_SIDE_COL + k], rule):
+                continue
+            if has_cost:
+                g[v] = g_node + steps[k] * cost[v]
+            else:
+                g[v] = g_node + steps[k] * 1.0
+            stamp[v] = seen
+            parent[v] = node
+            queue[tail] = v
+            tail += 1
+
+    ints[I_EXPANDED] = expanded
+    ints[I_VISITED] = tail
+    ints[I_HEAD] = head
+    ints[I_SIZE] = tail
+    return status
+
+
+@njit(cache=True)
+def trace_path(parent, goal, width):
+    """The path start -> goal as an (N, 2) int64 array of unpadded (row, col), and its diagonal count."""
+    n = 0
+    node = goal
+    while node >= 0:
+        n += 1
+        node = parent[node]
+    path = np.empty((n, 2), dtype=np.int64)
+    node = goal
+    diagonal = 0
+    i = n - 1
+    prev_r = -1
+    prev_c = -1
+    while node >= 0:
+        r = node // width
+        c = node - r * width
+        path[i, 0] = r - 1
+        path[i, 1] = c - 1
+        if i < n - 1 and r != prev_r and c != prev_c:
+            diagonal += 1
+        prev_r = r
+        prev_c = c
+        i -= 1
+        node = parent[node]
+    return path, diagonal

@@ -1,0 +1,150 @@
+"""The compiled engine against the reference: same status, path, cost, expanded, visited.
+
+Every test here is marked ``kernel``: ``make test`` runs them a second time with
+``NUMBA_DISABLE_JIT=1`` so the kernels' Python bodies are covered too (with fewer
+hypothesis examples, the bodies being slow when interpreted).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gridnav
+from gridnav import Grid, Planner, PlanStatus
+from gridnav._kernels import engine as numba_engine
+from gridnav.heuristics import HEURISTICS
+from gridnav.neighborhoods import CORNER_RULES
+
+pytestmark = pytest.mark.kernel
+
+INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
+EXAMPLES = 150 if INTERPRETED else 1500
+
+ALGORITHMS = list(gridnav.ALGORITHMS)
+HEURISTIC_NAMES = list(HEURISTICS)
+
+
+def assert_same(fast, slow, where=""):
+    """Exact agreement: the floats too, not approximately."""
+    assert fast.backend == "numba" and slow.backend == "python"
+    assert fast.status is slow.status, where
+    assert fast.expanded == slow.expanded, where
+    assert fast.visited == slow.visited, where
+    assert fast.path.dtype == slow.path.dtype
+    assert fast.path.tolist() == slow.path.tolist(), where
+    if slow.found:
+        assert fast.cost == slow.cost, where
+        assert fast.length == slow.length, where
+    else:
+        assert np.isnan(fast.cost) and np.isnan(fast.length)
+
+
+@st.composite
+def problems(draw):
+    rows = draw(st.integers(1, 14))
+    cols = draw(st.integers(1, 14))
+    density = draw(st.sampled_from([0.0, 0.1, 0.25, 0.4]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((rows, cols)) < density
+    cost = None
+    kind = draw(st.sampled_from(["none", "integer", "float"]))
+    if kind == "integer":
+        cost = rng.integers(1, 5, size=(rows, cols)).astype(float)
+    elif kind == "float":
+        cost = rng.uniform(0.3, 3.7, size=(rows, cols))  # floats whose sums round differently
+    grid = Grid(blocked, cost)
+    options = dict(
+        algorithm=draw(st.sampled_from(ALGORITHMS)),
+        heuristic=draw(st.sampled_from(HEURISTIC_NAMES)),
+        neighborhood=draw(st.sampled_from([4, 8])),
+        corner_cutting=draw(st.sampled_from(list(CORNER_RULES))),
+        weight=draw(st.sampled_from([1.0, 1.0, 1.5, 2.0, 1.1])),
+        max_expansions=draw(st.one_of(st.none(), st.none(), st.integers(0, 40))),
+        time_limit_s=draw(st.sampled_from([None, None, 1e6])),
+    )
+    cell = st.tuples(st.integers(0, rows - 1), st.integers(0, cols - 1))
+    queries = draw(st.lists(st.tuples(cell, cell), min_size=1, max_size=4))
+    return grid, options, queries
+
+
+@settings(max_examples=EXAMPLES)
+@given(problems(), st.sampled_from([1, 3, numba_engine.CHUNK_EXPANSIONS]))
+def test_numba_equals_reference_on_random_problems(problem, chunk):
+    """Several queries on one Planner (so the workspace is reused), every option combination.
+
+    A small ``chunk`` makes searches with a time limit pause and resume many times.
+    """
+    grid, options, queries = problem
+    fast = Planner(grid, backend="numba", **options)
+    slow = Planner(grid, backend="python", **options)
+    saved = numba_engine.CHUNK_EXPANSIONS
+    numba_engine.CHUNK_EXPANSIONS = chunk
+    try:
+        for start, goal in queries:
+            assert_same(fast.plan(start, goal), slow.plan(start, goal), (options, start, goal))
+    finally:
+        numba_engine.CHUNK_EXPANSIONS = saved
+
+
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("neighborhood", [4, 8])
+def test_numba_equals_reference_on_a_larger_cost_map(algorithm, neighborhood):
+    """A 60x60 map with obstacles and float costs: long searches, heaps that grow many times."""
+    rng = np.random.default_rng(7)
+    blocked = rng.random((60, 60)) < 0.2
+    cost = rng.uniform(0.5, 2.5, size=(60, 60))
+    grid = Grid(blocked, cost)
+    fast = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="numba")
+    slow = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="python")
+    free = np.argwhere(~blocked)
+    for i in range(4):
+        start, goal = (tuple(int(v) for v in free[j]) for j in rng.integers(0, len(free), 2))
+        assert_same(fast.plan(start, goal), slow.plan(start, goal), (start, goal))
+
+
+def test_auto_backend_is_numba_and_python_stays_available():
+    grid = Grid(np.zeros((3, 3), dtype=bool))
+    assert Planner(grid).backend == "numba"
+    assert gridnav.plan(grid, (0, 0), (2, 2)).backend == "numba"
+    assert gridnav.plan(grid, (0, 0), (2, 2), backend="python").backend == "python"
+
+
+def test_time_limit_zero_stops_before_the_first_expansion():
+    grid = Grid(np.zeros((5, 5), dtype=bool))
+    result = Planner(grid, backend="numba", time_limit_s=0.0).plan((0, 0), (4, 4))
+    assert result.status is PlanStatus.LIMIT_REACHED
+    assert (result.expanded, result.visited) == (0, 1)
+
+
+def test_traced_query_goes_to_the_reference_and_matches():
+    grid = Grid(np.zeros((6, 6), dtype=bool))
+    planner = Planner(grid, backend="numba")
+    traced = planner.plan((0, 0), (5, 3), trace=True)
+    assert traced.backend == "python" and traced.trace is not None
+    assert traced.path.tolist() == planner.plan((0, 0), (5, 3)).path.tolist()
+
+
+def test_generation_wrap_clears_the_stamps():
+    grid = Grid(np.zeros((8, 8), dtype=bool))
+    planner = Planner(grid, backend="numba")
+    engine = planner._engine
+    first = planner.plan((0, 0), (7, 7))
+    engine._generation = numba_engine.MAX_GENERATION  # the next query wraps around
+    again = planner.plan((0, 0), (7, 7))
+    assert engine._generation == 1
+    assert again.path.tolist() == first.path.tolist() and again.expanded == first.expanded
+
+
+def test_workspace_is_within_the_documented_bytes_per_cell():
+    grid = Grid(np.zeros((100, 100), dtype=bool))
+    engine = Planner(grid, backend="numba")._engine
+    padded = 102 * 102
+    per_cell = numba_engine.workspace_bytes_per_cell(has_cost=False, bfs=False)
+    assert per_cell == 17
+    assert engine.workspace_bytes == per_cell * padded + numba_engine.INITIAL_HEAP_ROWS * 32

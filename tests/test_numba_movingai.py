@@ -1,0 +1,56 @@
+"""Every Moving AI scenario in the shared data is met by the compiled A* and Dijkstra.
+
+The published optimal lengths assume sqrt(2) diagonals and no corner cutting,
+which is ``neighborhood=8, corner_cutting="never"``; each scenario's tolerance
+is the precision its file states (:attr:`gridnav.Scenario.length_tolerance`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gridnav import Planner, load_map, load_scenarios
+
+from conftest import require_shared_data
+
+EXPECTED_SCENARIOS = 22294
+
+
+def _scenario_files() -> list[Path]:
+    return sorted(require_shared_data("movingai").glob("*.scen"))
+
+
+def _check_moves(grid, path) -> None:
+    """Each step is one king move onto a free cell, diagonals only between two free side cells."""
+    steps = np.diff(path, axis=0)
+    assert np.abs(steps).max(initial=1) == 1 and np.all(np.abs(steps).sum(axis=1) >= 1)
+    blocked = grid.blocked
+    assert not blocked[path[:, 0], path[:, 1]].any()
+    diagonal = np.all(steps != 0, axis=1)
+    frm = path[:-1][diagonal]
+    d = steps[diagonal]
+    assert not blocked[frm[:, 0] + d[:, 0], frm[:, 1]].any()
+    assert not blocked[frm[:, 0], frm[:, 1] + d[:, 1]].any()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+def test_numba_meets_every_published_optimal_length(algorithm):
+    checked = 0
+    for scen in _scenario_files():
+        scenarios = load_scenarios(scen)
+        grid = load_map(scen.parent / Path(scenarios[0].map_name).name)
+        planner = Planner(grid, algorithm=algorithm, heuristic="octile", neighborhood=8,
+                          corner_cutting="never", backend="numba")
+        for s in scenarios:
+            result = planner.plan(s.start, s.goal)
+            where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
+            assert result.found, where
+            assert abs(result.length - s.optimal_length) <= s.length_tolerance, (where, result.length, s.optimal_length)
+            assert abs(result.cost - result.length) <= 1e-9 * max(1.0, result.length), where  # a sum vs. a product
+            _check_moves(grid, result.path)
+            checked += 1
+    assert checked == EXPECTED_SCENARIOS
