@@ -75,7 +75,7 @@ O_DR = 24        # d_row
 O_DC = 32        # d_col
 N_OFFSETS = 40
 
-# Room one expansion needs in the heap: one push per neighbour.
+# Room one expansion needs in the heap: one push per neighbour (plus the hot entry).
 PUSHES_PER_EXPANSION = 8
 
 _OCTILE_DIAGONAL = SQRT2 - 2.0
@@ -141,17 +141,18 @@ def _push(heap, size, fkey, hkey, order, cell):
 
 @njit(cache=True)
 def _pop(heap, size):
-    """Remove the first row; return its cell. ``size`` is the count before the pop."""
+    """Remove the first row; return its cell. ``size`` is the count before the pop.
+
+    Bottom-up deletion: the hole left at the root walks down to a leaf along
+    the smaller children (one comparison per level), then the former last row
+    is sifted up from there. The last row is usually among the largest, so it
+    rarely rises far: about half the comparisons of the textbook sift-down.
+    """
     cell = heap[0, 3]
     last = size - 1
     if last == 0:
         return cell
-    fkey = heap[last, 0]
-    hkey = heap[last, 1]
-    order = heap[last, 2]
-    node = heap[last, 3]
     i = 0
-    # Sift the former last row down from the root.
     while True:
         child = 2 * i + 1
         if child >= last:
@@ -159,14 +160,25 @@ def _pop(heap, size):
         right = child + 1
         if right < last and _less(heap, right, child):
             child = right
-        cf = heap[child, 0]
-        if cf > fkey or (cf == fkey and (heap[child, 1] > hkey or (heap[child, 1] == hkey and heap[child, 2] > order))):
-            break
-        heap[i, 0] = cf
+        heap[i, 0] = heap[child, 0]
         heap[i, 1] = heap[child, 1]
         heap[i, 2] = heap[child, 2]
         heap[i, 3] = heap[child, 3]
         i = child
+    # Now the hole is at i; place the former last row there and sift it up.
+    fkey = heap[last, 0]
+    hkey = heap[last, 1]
+    order = heap[last, 2]
+    node = heap[last, 3]
+    while i > 0:
+        p = (i - 1) >> 1
+        if heap[p, 0] < fkey or (heap[p, 0] == fkey and (heap[p, 1] < hkey or (heap[p, 1] == hkey and heap[p, 2] < order))):
+            break
+        heap[i, 0] = heap[p, 0]
+        heap[i, 1] = heap[p, 1]
+        heap[i, 2] = heap[p, 2]
+        heap[i, 3] = heap[p, 3]
+        i = p
     heap[i, 0] = fkey
     heap[i, 1] = hkey
     heap[i, 2] = order
@@ -230,18 +242,33 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
         visited = 1
         ints[I_STARTED] = 1
 
+    # The open list is the heap plus one "hot" entry held in registers, kept
+    # below every heap row. A neighbour that would go straight to the top of
+    # the heap (common: same F, lower H) waits there instead, so the next pop
+    # costs nothing and the heap skips a sift-up and a sift-down. The pop
+    # order is that of any exact priority queue on the same strict order.
+    has_hot = False
+    hot_f = np.int64(0)
+    hot_h = np.int64(0)
+    hot_o = np.int64(0)
+    hot_cell = np.int64(0)
+
     status = NO_PATH
     done = 0
-    while size > 0:
+    while size > 0 or has_hot:
         if done >= budget:
             status = PAUSED
             break
-        if size + PUSHES_PER_EXPANSION > capacity:
+        if size + PUSHES_PER_EXPANSION + 1 > capacity:
             status = HEAP_FULL
             break
         # 2) Take the lowest F off the open list; skip stale entries of closed cells.
-        node = _pop(heap, size)
-        size -= 1
+        if has_hot:
+            node = hot_cell
+            has_hot = False
+        else:
+            node = _pop(heap, size)
+            size -= 1
         if stamp[node] == closed:
             continue
         if max_exp >= 0 and expanded >= max_exp:
@@ -273,18 +300,32 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
                 new_g = g_node + steps[k] * 1.0
             if sv >= seen and (greedy or new_g >= g[v]):
                 continue
+            vr = node_r + offsets[O_DR + k]
+            vc = node_c + offsets[O_DC + k]
+            h = _estimate(hcode, abs(vr - goal_r), abs(vc - goal_c)) * h_scale
+            f = h if greedy else new_g + weight * h
+            fk = _key(f)
+            hk = _key(h)
             if sv < seen:
                 visited += 1
                 stamp[v] = seen
             g[v] = new_g
             parent[v] = node
-            vr = node_r + offsets[O_DR + k]
-            vc = node_c + offsets[O_DC + k]
-            h = _estimate(hcode, abs(vr - goal_r), abs(vc - goal_c)) * h_scale
-            f = h if greedy else new_g + weight * h
-            size = _push(heap, size, _key(f), _key(h), counter, v)
+            if has_hot:
+                if fk < hot_f or (fk == hot_f and hk < hot_h):  # the counter is newer: no tie
+                    size = _push(heap, size, hot_f, hot_h, hot_o, hot_cell)
+                    hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+                else:
+                    size = _push(heap, size, fk, hk, counter, v)
+            elif size == 0 or fk < heap[0, 0] or (fk == heap[0, 0] and hk < heap[0, 1]):
+                has_hot = True
+                hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+            else:
+                size = _push(heap, size, fk, hk, counter, v)
             counter += 1
 
+    if has_hot:  # back into the heap, so a paused search resumes from its arrays alone
+        size = _push(heap, size, hot_f, hot_h, hot_o, hot_cell)
     ints[I_EXPANDED] = expanded
     ints[I_VISITED] = visited
     ints[I_COUNTER] = counter
