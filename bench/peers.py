@@ -139,7 +139,7 @@ class TcodLegacy(Peer):
 
 class PythonPathfinding(Peer):
     name, package, semantics = "python-pathfinding", "pathfinding", "8-never"
-    max_cells, max_queries = 300_000, 2
+    max_cells, max_queries = 1_100_000, 2
 
     def prepare(self, grid):
         from pathfinding.core.diagonal_movement import DiagonalMovement

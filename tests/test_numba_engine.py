@@ -23,7 +23,7 @@ from gridnav.neighborhoods import CORNER_RULES
 pytestmark = pytest.mark.kernel
 
 INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
-EXAMPLES = 150 if INTERPRETED else 1500
+EXAMPLES = 500 if INTERPRETED else 1500
 
 ALGORITHMS = list(gridnav.ALGORITHMS)
 HEURISTIC_NAMES = list(HEURISTICS)
