@@ -7,8 +7,10 @@ Run by hand (not in CI), from a ``make venv`` set-up with the ``bench`` extra::
 Every peer answers the same queries; each query is timed once per peer, the
 peers taking turns query by query (the order rotates) so that a slow spell of
 a shared machine hits them all alike. A peer's figure for a map is its median
-time per query; the ratio is that median over gridnav's median *under the same
-semantics* (gridnav runs once per semantics a peer has):
+time per query; the ratio is that median over gridnav's median on the same
+queries *under the same semantics* (gridnav runs once per semantics a peer
+has). The two pure-Python peers answer only a few queries per map, spread over
+the buckets, and skip the largest maps (the record says so):
 
 ==================  ======================  ===========================================
 peer                semantics               cost check against gridnav
@@ -296,7 +298,11 @@ def run(maps, peers: list[Peer]) -> list[dict]:
             states[peer.name] = peer.prepare(grid)
             active.append(peer)
         contenders = [("gridnav " + s, s) for s in SEMANTICS] + [(p.name, p) for p in active]
-        times: dict[str, list[float]] = {name: [] for name, _ in contenders}
+        times: dict[str, dict[int, float]] = {name: {} for name, _ in contenders}
+        # Slow peers answer a few queries spread over the buckets, not just the shortest.
+        answered = {p.name: set(range(len(queries))) if p.max_queries is None else
+                    set(np.linspace(0, len(queries) - 1, min(p.max_queries, len(queries))).round().astype(int).tolist())
+                    for p in active}
         expansions: dict[str, list[int]] = {"gridnav " + s: [] for s in SEMANTICS}
         rules: dict[str, set[str]] = {p.name: set() for p in active}
         clears = {p.name: 0 for p in active}
@@ -304,7 +310,7 @@ def run(maps, peers: list[Peer]) -> list[dict]:
             answers = {}
             order = contenders[qi % len(contenders):] + contenders[: qi % len(contenders)]
             for name, who in order:
-                if isinstance(who, Peer) and who.max_queries is not None and qi >= who.max_queries:
+                if isinstance(who, Peer) and qi not in answered[who.name]:
                     continue
                 began = time.perf_counter()
                 if isinstance(who, Peer):
@@ -313,7 +319,7 @@ def run(maps, peers: list[Peer]) -> list[dict]:
                         clears[who.name] += 1
                 else:
                     answer = planners[who].plan(start, goal)
-                times[name].append(time.perf_counter() - began)
+                times[name][qi] = time.perf_counter() - began
                 answers[name] = answer
             for s in SEMANTICS:
                 expansions["gridnav " + s].append(answers["gridnav " + s].expanded)
@@ -324,14 +330,14 @@ def run(maps, peers: list[Peer]) -> list[dict]:
         record = {"map": map_name, "shape": list(grid.shape), "queries": len(queries), "peers": {}}
         for name, who in contenders:
             sem = who if isinstance(who, str) else who.semantics
-            median = statistics.median(times[name])
+            median = statistics.median(times[name].values())
             entry = {"semantics": sem, "queries": len(times[name]), "median_s": median}
             if isinstance(who, str):
                 e = expansions[name]
                 entry["median_expanded"] = statistics.median(e)
-                entry["expansions_per_s"] = sum(e) / sum(times[name])
+                entry["expansions_per_s"] = sum(e) / sum(times[name].values())
             else:
-                ref = statistics.median(times["gridnav " + sem][: len(times[name])])
+                ref = statistics.median(times["gridnav " + sem][qi] for qi in times[name])
                 entry["ratio_vs_gridnav"] = median / ref
                 entry["corner_rules_seen"] = sorted(rules[name])
                 if isinstance(who, TcodStrict):
