@@ -109,13 +109,15 @@ def _estimate(code, dr, dc):
 
 
 @njit(cache=True, inline="always")
+def _before(f1, h1, o1, f2, h2, o2):
+    """(f1, h1, o1) < (f2, h2, o2), evaluated without branches (ties on F are common)."""
+    return (f1 < f2) | ((f1 == f2) & ((h1 < h2) | ((h1 == h2) & (o1 < o2))))
+
+
+@njit(cache=True, inline="always")
 def _less(heap, a, b):
     """Whether heap row ``a`` pops before row ``b``: lower f key, then h key, then insertion."""
-    if heap[a, 0] != heap[b, 0]:
-        return heap[a, 0] < heap[b, 0]
-    if heap[a, 1] != heap[b, 1]:
-        return heap[a, 1] < heap[b, 1]
-    return heap[a, 2] < heap[b, 2]
+    return _before(heap[a, 0], heap[a, 1], heap[a, 2], heap[b, 0], heap[b, 1], heap[b, 2])
 
 
 @njit(cache=True)
@@ -125,7 +127,7 @@ def _push(heap, size, fkey, hkey, order, cell):
     # Sift up: move parents down until the new row's place is found.
     while i > 0:
         p = (i - 1) >> 1
-        if heap[p, 0] < fkey or (heap[p, 0] == fkey and (heap[p, 1] < hkey or (heap[p, 1] == hkey and heap[p, 2] < order))):
+        if _before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
             break
         heap[i, 0] = heap[p, 0]
         heap[i, 1] = heap[p, 1]
@@ -172,7 +174,7 @@ def _pop(heap, size):
     node = heap[last, 3]
     while i > 0:
         p = (i - 1) >> 1
-        if heap[p, 0] < fkey or (heap[p, 0] == fkey and (heap[p, 1] < hkey or (heap[p, 1] == hkey and heap[p, 2] < order))):
+        if _before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
             break
         heap[i, 0] = heap[p, 0]
         heap[i, 1] = heap[p, 1]
@@ -312,12 +314,12 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
             g[v] = new_g
             parent[v] = node
             if has_hot:
-                if fk < hot_f or (fk == hot_f and hk < hot_h):  # the counter is newer: no tie
+                if (fk < hot_f) | ((fk == hot_f) & (hk < hot_h)):  # the counter is newer: no tie
                     size = _push(heap, size, hot_f, hot_h, hot_o, hot_cell)
                     hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
                 else:
                     size = _push(heap, size, fk, hk, counter, v)
-            elif size == 0 or fk < heap[0, 0] or (fk == heap[0, 0] and hk < heap[0, 1]):
+            elif size == 0 or (fk < heap[0, 0]) | ((fk == heap[0, 0]) & (hk < heap[0, 1])):
                 has_hot = True
                 hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
             else:
