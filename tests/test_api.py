@@ -44,7 +44,7 @@ def test_numpy_integer_cells_are_accepted():
         ({"neighborhood": 6}, "4, 8"),
         ({"neighborhood": True}, "4, 8"),
         ({"corner_cutting": "sometimes"}, "never, one, always"),
-        ({"backend": "cuda"}, "auto, python"),
+        ({"backend": "cuda"}, "auto, python, numba"),
     ],
 )
 def test_unknown_option_names_list_the_valid_ones(options, valid):
