@@ -205,6 +205,10 @@ class Grid:
         Raises :class:`InvalidRequestError` when it is not a pair of integers and
         :class:`OutOfBoundsError` when it lies off the grid.
         """
+        if type(cell) is tuple and len(cell) == 2:  # the common case, checked cheaply
+            r, c = cell
+            if type(r) is int and type(c) is int and 0 <= r < self._blocked.shape[0] and 0 <= c < self._blocked.shape[1]:
+                return cell  # type: ignore[return-value]
         try:
             r, c = cell  # type: ignore[misc]
         except (TypeError, ValueError):
