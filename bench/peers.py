@@ -52,6 +52,8 @@ import gridnav
 from gridnav import Grid, Planner
 
 HERE = Path(__file__).resolve().parent
+# Queries faster than this are timed several times (--repeats) and the fastest run counts.
+REPEAT_BELOW_S = 2e-3
 SQRT2 = math.sqrt(2.0)
 
 # semantics name -> gridnav options
@@ -283,7 +285,7 @@ def generated_maps(sizes, per_map: int, seed: int = 2026):
 
 
 # -------------------------------------------------------------------- run
-def run(maps, peers: list[Peer]) -> list[dict]:
+def run(maps, peers: list[Peer], repeats: int = 1) -> list[dict]:
     records = []
     for map_name, grid, queries in maps:
         cells = grid.rows * grid.cols
@@ -312,14 +314,21 @@ def run(maps, peers: list[Peer]) -> list[dict]:
             for name, who in order:
                 if isinstance(who, Peer) and qi not in answered[who.name]:
                     continue
-                began = time.perf_counter()
-                if isinstance(who, Peer):
-                    answer = who.query(states[who.name], start, goal)
-                    if isinstance(who, TcodStrict):
-                        clears[who.name] += 1
-                else:
-                    answer = planners[who].plan(start, goal)
-                times[name][qi] = time.perf_counter() - began
+                # A query that takes microseconds is at the mercy of one scheduler tick:
+                # time short ones several times back to back and keep the fastest run.
+                best = math.inf
+                for attempt in range(repeats):
+                    began = time.perf_counter()
+                    if isinstance(who, Peer):
+                        answer = who.query(states[who.name], start, goal)
+                        if isinstance(who, TcodStrict):
+                            clears[who.name] += 1
+                    else:
+                        answer = planners[who].plan(start, goal)
+                    best = min(best, time.perf_counter() - began)
+                    if best > REPEAT_BELOW_S:
+                        break
+                times[name][qi] = best
                 answers[name] = answer
             for s in SEMANTICS:
                 expansions["gridnav " + s].append(answers["gridnav " + s].expanded)
@@ -385,8 +394,9 @@ def markdown(meta: dict, records: list[dict]) -> str:
                 names.append(n)
     out = [
         f"Median time per query (ms) and ratio to gridnav under the same semantics; "
-        f"{meta['cpu']}, {meta['cpus']} CPUs shared with other jobs (load {meta['load_average_start'][0]:.1f} "
-        f"at start, {meta['load_average_end'][0]:.1f} at end), Python {meta['python']}, {meta['date']}.",
+        f"{meta['cpu']}, {meta['cpus']} CPUs (load average {meta['load_average_start'][0]:.1f} "
+        f"at start, {meta['load_average_end'][0]:.1f} at end), Python {meta['python']}, {meta['date']}. "
+        f"Queries under {REPEAT_BELOW_S * 1e3:g} ms: fastest of {meta['repeats']} back-to-back runs.",
         "",
         "| map | " + " | ".join(names) + " |",
         "|---|" + "---|" * len(names),
@@ -411,13 +421,16 @@ def main(argv=None) -> int:
     parser.add_argument("--queries", type=int, default=12, help="queries per map")
     parser.add_argument("--sizes", type=int, nargs="*", default=[1024, 2048], help="generated square maps")
     parser.add_argument("--out", type=Path, default=HERE / "results")
+    parser.add_argument("--repeats", type=int, default=5,
+                        help=f"runs of a query shorter than {REPEAT_BELOW_S * 1e3:g} ms; the fastest counts")
     args = parser.parse_args(argv)
     if not args.data.is_dir():
         print(f"error: Moving AI folder {args.data} not found; pass --data or set GRIDNAV_DATA", file=sys.stderr)
         return 2
     meta = machine()
+    meta["repeats"] = max(1, args.repeats)
     maps = [*movingai_maps(args.data, args.queries), *generated_maps(args.sizes, args.queries)]
-    records = run(maps, PEERS)
+    records = run(maps, PEERS, repeats=max(1, args.repeats))
     meta["load_average_end"] = list(os.getloadavg())
     args.out.mkdir(parents=True, exist_ok=True)
     from gridnav.io.atomic import atomic_write_text

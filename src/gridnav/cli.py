@@ -27,47 +27,33 @@ EXIT_BAD_INPUT = 2
 EXIT_NO_PATH = 3
 
 
-class CellType(click.ParamType):
-    """``R,C`` -> (row, col)."""
+class PairType(click.ParamType):
+    """``A,B`` -> a pair of numbers, each read by ``parse`` (which raises ValueError)."""
 
-    name = "R,C"
+    def __init__(self, name: str, parse: Any, what: str, example: str):
+        self.name, self._parse, self._what, self._example = name, parse, what, example
 
-    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[int, int]:
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple:
         if isinstance(value, tuple):
             return value
         parts = str(value).replace(" ", "").split(",")
         try:
             if len(parts) != 2:
                 raise ValueError
-            return int(parts[0]), int(parts[1])
+            return self._parse(parts[0]), self._parse(parts[1])
         except ValueError:
-            self.fail(f"{value!r} is not a cell; write it as ROW,COL, e.g. 3,7", param, ctx)
+            self.fail(f"{value!r} is not {self._what}; write it as {self._example}", param, ctx)
 
 
-CELL = CellType()
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(text)
+    return value
 
 
-class PointType(click.ParamType):
-    """``X,Y`` in metres -> (x, y)."""
-
-    name = "X,Y"
-
-    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[float, float]:
-        if isinstance(value, tuple):
-            return value
-        parts = str(value).replace(" ", "").split(",")
-        try:
-            if len(parts) != 2:
-                raise ValueError
-            x, y = float(parts[0]), float(parts[1])
-            if not (math.isfinite(x) and math.isfinite(y)):
-                raise ValueError
-            return x, y
-        except ValueError:
-            self.fail(f"{value!r} is not a point; write it as X,Y in metres, e.g. -1.5,0.25", param, ctx)
-
-
-POINT = PointType()
+CELL = PairType("R,C", int, "a cell", "ROW,COL, e.g. 3,7")
+POINT = PairType("X,Y", _finite, "a point", "X,Y in metres, e.g. -1.5,0.25")
 OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..grid import Cell
+from ..neighborhoods import diagonal_allowed
 from ..result import PlanResult, PlanStatus, SearchTrace, path_length
 
 EMPTY_PATH = np.zeros((0, 2), dtype=np.int64)
@@ -50,3 +51,20 @@ def reconstruct(parent: dict[Cell, Cell | None], goal: Cell) -> np.ndarray:
         node = parent[node]
     cells.reverse()
     return np.array(cells, dtype=np.int64).reshape(-1, 2)
+
+
+def legal_moves(blocked: np.ndarray, node: Cell, offsets, rule: str):
+    """Yield ``(neighbour, step)`` for each move out of ``node``, in the contract's order.
+
+    A move is legal when the neighbour is on the map and free and, for a
+    diagonal step, the corner rule allows it.
+    """
+    rows, cols = blocked.shape
+    r0, c0 = node
+    for dr, dc, step in offsets:
+        r, c = r0 + dr, c0 + dc
+        if not (0 <= r < rows and 0 <= c < cols) or blocked[r, c]:
+            continue
+        if dr and dc and not diagonal_allowed(not blocked[r0 + dr, c0], not blocked[r0, c0 + dc], rule):
+            continue
+        yield (r, c), step

@@ -18,10 +18,10 @@ import numpy as np
 
 from ..grid import Cell, Grid
 from ..heuristics import HEURISTICS, resolve_heuristic
-from ..neighborhoods import check_corner_rule, diagonal_allowed, neighbor_offsets
+from ..neighborhoods import check_corner_rule, neighbor_offsets
 from ..result import PlanStatus, SearchTrace
 from ..tiebreak import priority_key
-from ._common import Outcome, reconstruct
+from ._common import Outcome, legal_moves, reconstruct
 
 __all__ = ["best_first_search"]
 
@@ -52,7 +52,6 @@ def best_first_search(
     estimate = HEURISTICS[resolve_heuristic(heuristic)].function
     blocked = grid.blocked
     cost = grid.cost
-    rows, cols = grid.shape
     h_scale = grid.min_cost
     goal_r, goal_c = goal
 
@@ -110,12 +109,8 @@ def best_first_search(
 
         # 4) Look at every neighbour that is on the map, free, not closed and
         #    allowed by the corner rule; keep the cheaper G and its parent.
-        r0, c0 = node
-        for dr, dc, step in offsets:
-            r, c = r0 + dr, c0 + dc
-            if not (0 <= r < rows and 0 <= c < cols) or blocked[r, c] or (r, c) in closed:
-                continue
-            if dr and dc and not diagonal_allowed(not blocked[r0 + dr, c0], not blocked[r0, c0 + dc], rule):
+        for (r, c), step in legal_moves(blocked, node, offsets, rule):
+            if (r, c) in closed:
                 continue
             new_g = g[node] + step * (1.0 if cost is None else float(cost[r, c]))
             known = (r, c) in g

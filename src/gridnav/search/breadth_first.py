@@ -14,9 +14,9 @@ from collections import deque
 import numpy as np
 
 from ..grid import Cell, Grid
-from ..neighborhoods import check_corner_rule, diagonal_allowed, neighbor_offsets
+from ..neighborhoods import check_corner_rule, neighbor_offsets
 from ..result import PlanStatus, SearchTrace
-from ._common import Outcome, reconstruct
+from ._common import Outcome, legal_moves, reconstruct
 
 __all__ = ["breadth_first_search"]
 
@@ -37,7 +37,6 @@ def breadth_first_search(
     rule = check_corner_rule(corner_cutting)
     blocked = grid.blocked
     cost = grid.cost
-    rows, cols = grid.shape
     if blocked[start]:
         return Outcome(PlanStatus.START_BLOCKED)
     if blocked[goal]:
@@ -76,12 +75,8 @@ def breadth_first_search(
             order.append(node)
         if node == goal:
             return outcome(PlanStatus.FOUND)
-        r0, c0 = node
-        for dr, dc, step in offsets:
-            r, c = r0 + dr, c0 + dc
-            if not (0 <= r < rows and 0 <= c < cols) or blocked[r, c] or (r, c) in g:
-                continue
-            if dr and dc and not diagonal_allowed(not blocked[r0 + dr, c0], not blocked[r0, c0 + dc], rule):
+        for (r, c), step in legal_moves(blocked, node, offsets, rule):
+            if (r, c) in g:
                 continue
             g[(r, c)] = g[node] + step * (1.0 if cost is None else float(cost[r, c]))
             steps[(r, c)] = steps[node] + 1
