@@ -121,10 +121,8 @@ def _less(heap, a, b):
 
 
 @njit(cache=True)
-def _push(heap, size, fkey, hkey, order, cell):
-    """Insert a row into the heap of ``size`` rows (room is guaranteed); return the new size."""
-    i = size
-    # Sift up: move parents down until the new row's place is found.
+def _sift_up(heap, i, fkey, hkey, order, cell):
+    """Place a row at the hole ``i``: move parents down until the row's place is found."""
     while i > 0:
         p = (i - 1) >> 1
         if _before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
@@ -138,6 +136,12 @@ def _push(heap, size, fkey, hkey, order, cell):
     heap[i, 1] = hkey
     heap[i, 2] = order
     heap[i, 3] = cell
+
+
+@njit(cache=True)
+def _push(heap, size, fkey, hkey, order, cell):
+    """Insert a row into the heap of ``size`` rows (room is guaranteed); return the new size."""
+    _sift_up(heap, size, fkey, hkey, order, cell)
     return size + 1
 
 
@@ -168,23 +172,7 @@ def _pop(heap, size):
         heap[i, 3] = heap[child, 3]
         i = child
     # Now the hole is at i; place the former last row there and sift it up.
-    fkey = heap[last, 0]
-    hkey = heap[last, 1]
-    order = heap[last, 2]
-    node = heap[last, 3]
-    while i > 0:
-        p = (i - 1) >> 1
-        if _before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
-            break
-        heap[i, 0] = heap[p, 0]
-        heap[i, 1] = heap[p, 1]
-        heap[i, 2] = heap[p, 2]
-        heap[i, 3] = heap[p, 3]
-        i = p
-    heap[i, 0] = fkey
-    heap[i, 1] = hkey
-    heap[i, 2] = order
-    heap[i, 3] = node
+    _sift_up(heap, i, heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3])
     return cell
 
 
