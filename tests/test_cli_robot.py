@@ -142,7 +142,8 @@ def test_start_or_goal_off_the_map(tmp_path, capsys, point):
     out_path = tmp_path / "out.yaml"
     code, _, err = run(["plan", path, *[v for kv in args.items() for v in kv], "--robot-radius", "0.1",
                         "--out", out_path], capsys)
-    assert code == 2 and "outside the map" in err and err.count("\n") == 1
+    which = point[0][2:].split("-")[0]  # "--goal-xy" -> "goal"
+    assert code == 2 and f"error: {which} (" in err and "outside the map" in err and err.count("\n") == 1
     assert not out_path.exists()
 
 

@@ -307,9 +307,9 @@ def test_goal_tolerance_skips_a_closer_cell_that_cannot_be_reached():
 
 def test_start_and_goal_off_the_map_raise():
     grid = room()
-    with pytest.raises(gridnav.OutOfBoundsError, match="goal|outside the map"):
+    with pytest.raises(gridnav.OutOfBoundsError, match=r"^goal \(50, 0.5\) m is outside the map"):
         gridnav.plan_world(grid, (0.5, 0.5), (50.0, 0.5), robot_radius_m=0.1)
-    with pytest.raises(gridnav.OutOfBoundsError, match="outside the map"):
+    with pytest.raises(gridnav.OutOfBoundsError, match=r"^start \(-0.01, 0.5\) m is outside the map"):
         gridnav.plan_world(grid, (-0.01, 0.5), (0.5, 0.5), robot_radius_m=0.1)
     with pytest.raises(gridnav.InvalidRequestError, match="start_xy"):
         gridnav.plan_world(grid, (math.nan, 0.5), (0.5, 0.5), robot_radius_m=0.1)

@@ -239,7 +239,7 @@ class Grid:
         ox, oy = self._origin if self._origin is not None else (0.0, 0.0)
         return self._resolution, ox, oy
 
-    def world_to_cell(self, x: float, y: float) -> Cell:
+    def world_to_cell(self, x: float, y: float, *, name: str = "point") -> Cell:
         """The ``(row, col)`` of the cell that contains the world point ``(x, y)`` (metres).
 
         map_server convention: ``origin`` is the lower-left corner of the
@@ -249,7 +249,8 @@ class Grid:
         and ``y0 <= y < y0 + res`` of its square, so the left and bottom edges of
         the map are on it and the right and top edges are not. Points off the map
         raise :class:`gridnav.OutOfBoundsError`; a grid without ``resolution``
-        raises :class:`gridnav.InvalidRequestError`.
+        raises :class:`gridnav.InvalidRequestError`. ``name`` says in messages
+        which point it is (``"start"``, ``"goal"``).
 
         >>> g = Grid(np.zeros((4, 6), dtype=bool), resolution=0.5, origin=(-1.0, 2.0))
         >>> g.world_to_cell(-1.0, 2.0), g.world_to_cell(1.9, 3.9)
@@ -260,15 +261,15 @@ class Grid:
         gridnav.errors.OutOfBoundsError: point (2, 3) m is outside the map: x must be in [-1, 2) and y in [2, 4)
         """
         res, ox, oy = self._geometry("world_to_cell")
-        for name, v in (("x", x), ("y", y)):
+        for axis, v in (("x", x), ("y", y)):
             if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
-                raise InvalidRequestError(f"{name} must be a finite number of metres, got {v!r}")
+                raise InvalidRequestError(f"{name} {axis} must be a finite number of metres, got {v!r}")
         col = int(np.floor((float(x) - ox) / res))
         up = int(np.floor((float(y) - oy) / res))
         row = self.rows - 1 - up
         if not (0 <= col < self.cols and 0 <= up < self.rows):
             raise OutOfBoundsError(
-                f"point ({x:g}, {y:g}) m is outside the map: x must be in [{ox:g}, {ox + self.cols * res:g}) "
+                f"{name} ({x:g}, {y:g}) m is outside the map: x must be in [{ox:g}, {ox + self.cols * res:g}) "
                 f"and y in [{oy:g}, {oy + self.rows * res:g})"
             )
         return (row, col)

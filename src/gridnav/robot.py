@@ -452,8 +452,8 @@ class WorldPlanner:
         tolerance = _metres("goal_tolerance_m", goal_tolerance_m, allow_none=True, allow_inf=True)
         escape = _metres("start_escape_m", start_escape_m, allow_none=True, allow_inf=True)
         grid = self.grid
-        start = grid.world_to_cell(*start_pt)
-        goal = grid.world_to_cell(*goal_pt)
+        start = grid.world_to_cell(*start_pt, name="start")
+        goal = grid.world_to_cell(*goal_pt, name="goal")
         info: dict[str, Any] = {
             "start_xy": list(start_pt), "goal_xy": list(goal_pt),
             "robot_radius_m": self.robot_radius_m,
