@@ -269,7 +269,7 @@ def demo_command(out: Path) -> int:
     return EXIT_OK
 
 
-@cli.command("paper")
+@cli.command("paper", short_help="Reproduce the paper's experiments and write a report.")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("paper-output"), show_default=True,
               help="Directory for report.md, results.json, the figures and the maps (created if absent).")
 @click.option("--maps", type=click.IntRange(min=1), default=None,
