@@ -146,5 +146,5 @@ def test_workspace_is_within_the_documented_bytes_per_cell():
     engine = Planner(grid, backend="numba")._engine
     padded = 102 * 102
     per_cell = numba_engine.workspace_bytes_per_cell(has_cost=False, bfs=False)
-    assert per_cell == 17
+    assert per_cell == 21 <= 24  # docs/engine.md and the budget
     assert engine.workspace_bytes == per_cell * padded + numba_engine.INITIAL_HEAP_ROWS * 32

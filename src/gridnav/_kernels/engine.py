@@ -10,18 +10,19 @@ Workspace, per cell of the map padded by one ring (``(rows + 2) * (cols + 2)``):
 ========== ======= ==========================================================
 array      bytes   what
 ========== ======= ==========================================================
-passable   1       the padded map (0 = blocked or the ring)
+moves      1       legal moves: bit k set when move k of OFFSETS is legal
 stamp      4       generation stamp: reached / closed in the current query
 g          8       cost from the start (read only where the stamp is current)
 parent     4       padded index of the parent
+pos        4       heap row of each open cell (``astar``, ``dijkstra``, ``greedy``)
+queue      4       FIFO, only for ``bfs`` (instead of ``pos``)
 cost       8       entry costs, only for grids with a cost array
-queue      4       FIFO, only for ``bfs``
 ========== ======= ==========================================================
 
-That is 17 bytes per cell (25 with costs, 21 for BFS), plus the open list:
-32 bytes per heap row (f key, h key, insertion number, cell), which starts at
-1024 rows and doubles when full, so it is sized by the largest search, not by
-the map.
+That is 21 bytes per cell (29 with costs), plus the open list: 32 bytes per
+heap row (f key, h key, insertion number, cell), at most one row per open
+cell, which starts at 1024 rows and doubles when full, so it is sized by the
+largest search, not by the map.
 
 Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
 kernel runs in chunks of :data:`CHUNK_EXPANSIONS` expansions and this wrapper
@@ -71,7 +72,7 @@ _EMPTY_PATH.setflags(write=False)
 
 def workspace_bytes_per_cell(has_cost: bool, bfs: bool) -> int:
     """Bytes of workspace per padded cell (the heap comes on top, sized by the search)."""
-    return 1 + 4 + 8 + 4 + (8 if has_cost else 0) + (4 if bfs else 0)
+    return 1 + 4 + 8 + 4 + (8 if has_cost else 0) + 4  # + queue (bfs) or heap positions
 
 
 def flat_offsets(neighborhood: int, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -80,12 +81,40 @@ def flat_offsets(neighborhood: int, width: int) -> tuple[np.ndarray, np.ndarray]
     steps = np.zeros(8, dtype=np.float64)
     for i, (dr, dc, step) in enumerate(neighbor_offsets(neighborhood)):
         offsets[k.O_FLAT + i] = dr * width + dc
-        offsets[k.O_SIDE_ROW + i] = dr * width
-        offsets[k.O_SIDE_COL + i] = dc
         offsets[k.O_DR + i] = dr
         offsets[k.O_DC + i] = dc
         steps[i] = step
     return offsets, steps
+
+
+def legal_move_map(blocked: np.ndarray, neighborhood: int, corner_cutting: str) -> np.ndarray:
+    """One byte per padded cell: bit ``k`` set when move ``k`` of ``OFFSETS`` is legal from that cell.
+
+    Legal means what the reference's ``legal_moves`` checks: the target is on
+    the map and free, and for a diagonal the corner rule allows it given the two
+    side cells. Computed once per map, so the kernels read one byte per
+    expansion instead of the target and side cells of every move. Blocked cells
+    and the ring get 0 (they are never expanded).
+    """
+    rows, cols = blocked.shape
+    free = np.zeros((rows + 2, cols + 2), dtype=bool)
+    free[1:-1, 1:-1] = ~blocked
+    inner = free[1:-1, 1:-1]
+    moves = np.zeros((rows + 2, cols + 2), dtype=np.uint8)
+    rule = CORNER_RULES[corner_cutting]
+
+    def at(dr: int, dc: int) -> np.ndarray:  # free[r + dr, c + dc] for every map cell (r, c)
+        return free[1 + dr:rows + 1 + dr, 1 + dc:cols + 1 + dc]
+
+    bits = np.zeros((rows, cols), dtype=np.uint8)
+    for i, (dr, dc, _) in enumerate(neighbor_offsets(neighborhood)):
+        ok = inner & at(dr, dc)
+        if dr != 0 and dc != 0 and rule != CORNER_RULES["always"]:
+            side_row, side_col = at(dr, 0), at(0, dc)
+            ok &= (side_row & side_col) if rule == CORNER_RULES["never"] else (side_row | side_col)
+        bits |= ok.astype(np.uint8) << np.uint8(i)
+    moves[1:-1, 1:-1] = bits
+    return moves
 
 
 class NumbaEngine:
@@ -105,9 +134,7 @@ class NumbaEngine:
         rows, cols = grid.shape
         self.width = width = cols + 2
         cells = (rows + 2) * width
-        passable = np.zeros((rows + 2, width), dtype=np.uint8)
-        passable[1:-1, 1:-1] = ~grid.blocked
-        self._passable = passable.reshape(-1)
+        self._moves = legal_move_map(grid.blocked, options.neighborhood, options.corner_cutting).reshape(-1)
         if grid.cost is None:
             self._cost = np.zeros(1, dtype=np.float64)
         else:
@@ -122,9 +149,11 @@ class NumbaEngine:
         self._parent = np.empty(cells, dtype=np.int32)
         if self._bfs:
             self._queue = np.empty(cells, dtype=np.int32)
+            self._pos = None
             self._heap = None
         else:
             self._queue = None
+            self._pos = np.empty(cells, dtype=np.int32)  # read only for open cells
             self._heap = np.empty((min(INITIAL_HEAP_ROWS, max(cells, 16)), 4), dtype=np.int64)
         self._generation = 0
         template = np.zeros(k.N_INTS, dtype=np.int64)
@@ -141,10 +170,10 @@ class NumbaEngine:
     @property
     def workspace_bytes(self) -> int:
         """Bytes held now: the per-cell arrays plus the heap as it has grown so far."""
-        arrays = [self._passable, self._stamp, self._g, self._parent]
+        arrays = [self._moves, self._stamp, self._g, self._parent]
         if self.grid.cost is not None:
             arrays.append(self._cost)
-        arrays.append(self._queue if self._bfs else self._heap)
+        arrays += [self._queue] if self._bfs else [self._pos, self._heap]
         return int(sum(a.nbytes for a in arrays))
 
     def _next_generation(self) -> int:
@@ -157,13 +186,13 @@ class NumbaEngine:
     def _run(self, ints: np.ndarray, budget: int) -> int:
         if self._bfs:
             return k.breadth_first(
-                self._passable, self._cost, self._offsets, self._steps, ints,
+                self._moves, self._cost, self._offsets, self._steps, ints,
                 self._stamp, self._g, self._parent, self._queue, budget,
             )
         while True:
             status = k.best_first(
-                self._passable, self._cost, self._offsets, self._steps, ints, self._floats,
-                self._stamp, self._g, self._parent, self._heap, budget,
+                self._moves, self._cost, self._offsets, self._steps, ints, self._floats,
+                self._stamp, self._g, self._parent, self._pos, self._heap, budget,
             )
             if status != k.HEAP_FULL:
                 return status

@@ -5,13 +5,18 @@ the reference engine (:mod:`gridnav.search`), restated for flat arrays:
 
 * The map is padded with one ring of blocked cells and flattened, so a cell is
   one integer ``i = (row + 1) * width + (col + 1)`` and a neighbour is
-  ``i + OFFSET``: no bounds checks in the loop, the ring stops every move off
-  the map.
-* Neighbours are relaxed in the order of :data:`gridnav.neighborhoods.OFFSETS`.
+  ``i + OFFSET``: no bounds checks in the loop, a move off the map is never
+  legal.
+* ``moves[i]`` has bit ``k`` set when move ``k`` of
+  :data:`gridnav.neighborhoods.OFFSETS` is legal from cell ``i`` (target free,
+  corner rule met), computed once per map; neighbours are relaxed in that
+  order.
 * The open list is a binary heap of rows ``(f key, h key, insertion number,
-  cell)`` compared in that order (:mod:`gridnav.tiebreak`), with lazy
-  deletion: an entry whose cell is already closed is skipped, exactly as the
-  reference skips it.
+  cell)`` compared in that order (:mod:`gridnav.tiebreak`), with one row per
+  open cell: when a cell's G improves, its row takes the smaller of its old
+  and new keys in place (``pos[cell]`` is the row's index). The reference
+  pushes a second entry instead and skips whichever pops last; both expand
+  the cell at the smaller key, so the pop order is the same.
 * Per-query state costs nothing to reset: ``stamp[i]`` holds ``2 * gen`` when
   the cell was reached in query ``gen`` and ``2 * gen + 1`` once it is closed;
   any smaller value means "not reached in this query", so ``g`` and ``parent``
@@ -41,7 +46,7 @@ I_START = 0          # padded index of the start
 I_GOAL = 1           # padded index of the goal
 I_WIDTH = 2          # padded width (cols + 2)
 I_NEIGHBORS = 3      # 4 or 8
-I_RULE = 4           # corner rule code (neighborhoods.CORNER_RULES)
+I_RULE = 4           # corner rule code (neighborhoods.CORNER_RULES); already in ``moves``
 I_HEURISTIC = 5      # heuristic code (heuristics.HEURISTICS[...].code)
 I_GREEDY = 6         # 1: priority h and first parent kept
 I_MAX_EXPANSIONS = 7  # -1: no limit
@@ -67,16 +72,17 @@ LIMIT_REACHED = 2
 PAUSED = 3     # ``budget`` expansions done: read the clock, call again
 HEAP_FULL = 4  # grow the heap (keep its rows), call again
 
-# --- layout of ``offsets`` (int64): five blocks of 8, one entry per OFFSETS row --
+# --- layout of ``offsets`` (int64): three blocks of 8, one entry per OFFSETS row --
 O_FLAT = 0       # d_row * width + d_col
-O_SIDE_ROW = 8   # flat offset of the side cell (r + d_row, c), diagonals only
-O_SIDE_COL = 16  # flat offset of the side cell (r, c + d_col), diagonals only
-O_DR = 24        # d_row
-O_DC = 32        # d_col
-N_OFFSETS = 40
+O_DR = 8         # d_row
+O_DC = 16        # d_col
+N_OFFSETS = 24
 
 # Room one expansion needs in the heap: one push per neighbour (plus the hot entry).
 PUSHES_PER_EXPANSION = 8
+# The cell of a dead heap row: padded index 0 is a corner of the ring, never on the
+# map, so writing its ``pos`` is harmless and it is never mistaken for a cell.
+DEAD = 0
 
 _OCTILE_DIAGONAL = SQRT2 - 2.0
 
@@ -121,8 +127,12 @@ def _less(heap, a, b):
 
 
 @njit(cache=True)
-def _sift_up(heap, i, fkey, hkey, order, cell):
-    """Place a row at the hole ``i``: move parents down until the row's place is found."""
+def _sift_up(heap, pos, i, fkey, hkey, order, cell):
+    """Place a row at the hole ``i``: move parents down until the row's place is found.
+
+    ``pos[cell]`` follows every row that moves, so a cell's row can be found
+    (and its key lowered) in place.
+    """
     while i > 0:
         p = (i - 1) >> 1
         if _before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
@@ -131,22 +141,24 @@ def _sift_up(heap, i, fkey, hkey, order, cell):
         heap[i, 1] = heap[p, 1]
         heap[i, 2] = heap[p, 2]
         heap[i, 3] = heap[p, 3]
+        pos[heap[p, 3]] = i
         i = p
     heap[i, 0] = fkey
     heap[i, 1] = hkey
     heap[i, 2] = order
     heap[i, 3] = cell
+    pos[cell] = i
 
 
 @njit(cache=True)
-def _push(heap, size, fkey, hkey, order, cell):
+def _push(heap, pos, size, fkey, hkey, order, cell):
     """Insert a row into the heap of ``size`` rows (room is guaranteed); return the new size."""
-    _sift_up(heap, size, fkey, hkey, order, cell)
+    _sift_up(heap, pos, size, fkey, hkey, order, cell)
     return size + 1
 
 
 @njit(cache=True)
-def _pop(heap, size):
+def _pop(heap, pos, size):
     """Remove the first row; return its cell. ``size`` is the count before the pop.
 
     Bottom-up deletion: the hole left at the root walks down to a leaf along
@@ -170,26 +182,15 @@ def _pop(heap, size):
         heap[i, 1] = heap[child, 1]
         heap[i, 2] = heap[child, 2]
         heap[i, 3] = heap[child, 3]
+        pos[heap[child, 3]] = i
         i = child
     # Now the hole is at i; place the former last row there and sift it up.
-    _sift_up(heap, i, heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3])
+    _sift_up(heap, pos, i, heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3])
     return cell
 
 
 @njit(cache=True)
-def _diagonal_allowed(passable, cell, side_row, side_col, rule):
-    """neighborhoods.diagonal_allowed on the side cells ``cell + side_row`` and ``cell + side_col``."""
-    if rule == 2:
-        return True
-    a = passable[cell + side_row] != 0
-    b = passable[cell + side_col] != 0
-    if rule == 0:
-        return a and b
-    return a or b
-
-
-@njit(cache=True)
-def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, heap, budget):
+def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos, heap, budget):
     """A* / Dijkstra (``I_GREEDY`` = 0) or greedy best-first search (1), resumable.
 
     ``offsets`` (laid out as the ``O_*`` blocks) and ``steps`` (step lengths)
@@ -201,7 +202,6 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
     goal_r = goal // width
     goal_c = goal - goal_r * width
     n_nbrs = ints[I_NEIGHBORS]
-    rule = ints[I_RULE]
     hcode = ints[I_HEURISTIC]
     greedy = ints[I_GREEDY] != 0
     max_exp = ints[I_MAX_EXPANSIONS]
@@ -227,7 +227,7 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
         stamp[start] = seen
         g[start] = 0.0
         parent[start] = -1
-        size = _push(heap, 0, _key(f0), _key(h0), counter, start)
+        size = _push(heap, pos, 0, _key(f0), _key(h0), counter, start)
         counter += 1
         visited = 1
         ints[I_STARTED] = 1
@@ -257,9 +257,9 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
             node = hot_cell
             has_hot = False
         else:
-            node = _pop(heap, size)
+            node = _pop(heap, pos, size)
             size -= 1
-        if stamp[node] == closed:
+        if node == DEAD:  # a row left behind when its cell became the hot entry
             continue
         if max_exp >= 0 and expanded >= max_exp:
             status = LIMIT_REACHED
@@ -275,14 +275,13 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
         node_r = node // width
         node_c = node - node_r * width
         g_node = g[node]
+        legal = moves[node]  # bit k: move k reaches a free cell the corner rule allows
         for k in range(n_nbrs):
-            v = node + offsets[k]
-            if passable[v] == 0:
+            if (legal >> k) & 1 == 0:
                 continue
+            v = node + offsets[k]
             sv = stamp[v]
             if sv == closed:
-                continue
-            if k >= 4 and not _diagonal_allowed(passable, node, offsets[O_SIDE_ROW + k], offsets[O_SIDE_COL + k], rule):
                 continue
             if has_cost:
                 new_g = g_node + steps[k] * cost[v]
@@ -296,26 +295,59 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
             f = h if greedy else new_g + weight * h
             fk = _key(f)
             hk = _key(h)
-            if sv < seen:
-                visited += 1
-                stamp[v] = seen
             g[v] = new_g
             parent[v] = node
-            if has_hot:
-                if (fk < hot_f) | ((fk == hot_f) & (hk < hot_h)):  # the counter is newer: no tie
-                    size = _push(heap, size, hot_f, hot_h, hot_o, hot_cell)
+            # A new row beats the hot entry or heap row it is compared with only on
+            # (f key, h key): its insertion number is the newest, so it loses ties.
+            beats_hot = has_hot and ((fk < hot_f) | ((fk == hot_f) & (hk < hot_h)))
+            if sv < seen:  # first reached: a new entry
+                visited += 1
+                stamp[v] = seen
+                if beats_hot:
+                    size = _push(heap, pos, size, hot_f, hot_h, hot_o, hot_cell)
+                    hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+                elif has_hot:
+                    size = _push(heap, pos, size, fk, hk, counter, v)
+                elif size == 0 or (fk < heap[0, 0]) | ((fk == heap[0, 0]) & (hk < heap[0, 1])):
+                    has_hot = True
                     hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
                 else:
-                    size = _push(heap, size, fk, hk, counter, v)
-            elif size == 0 or (fk < heap[0, 0]) | ((fk == heap[0, 0]) & (hk < heap[0, 1])):
-                has_hot = True
-                hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+                    size = _push(heap, pos, size, fk, hk, counter, v)
             else:
-                size = _push(heap, size, fk, hk, counter, v)
-            counter += 1
+                # Open and reached more cheaply. The reference pushes a second
+                # entry and skips whichever of the two pops last (the cell is
+                # closed by then); the cell is expanded at the smaller of the two
+                # keys. So the one row it has here takes the smaller key: the
+                # new one, unless it ties the old one on (f key, h key) (the h
+                # key is the cell's own; f keys can tie once quantised), where
+                # the old, earlier insertion number wins. v is in the heap, not
+                # the hot entry: the hot entry is a neighbour of this node put
+                # there in this loop (the next pop takes it), and a node reaches
+                # each neighbour once.
+                i = pos[v]
+                if (fk < heap[i, 0]) | ((fk == heap[i, 0]) & (hk < heap[i, 1])):
+                    if beats_hot:
+                        # v now pops before the hot entry: the hot entry takes v's
+                        # row (it is below every row, so it rises to the root) and
+                        # v becomes the hot entry.
+                        _sift_up(heap, pos, i, hot_f, hot_h, hot_o, hot_cell)
+                        hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+                    elif not has_hot and (fk < heap[0, 0]) | ((fk == heap[0, 0]) & (hk < heap[0, 1])):
+                        # v would rise to the root. Do what the lazy scheme does:
+                        # v becomes the hot entry (the next pop is free) and its old
+                        # row stays behind, dead, to be skipped if it is ever
+                        # popped; its key keeps the heap in order. Taking the row
+                        # out instead costs a sift-up and a pop, which the lazy
+                        # scheme mostly never pays (the search ends first).
+                        heap[i, 3] = DEAD
+                        has_hot = True
+                        hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
+                    else:
+                        _sift_up(heap, pos, i, fk, hk, counter, v)
+            counter += 1  # one insertion number per push or re-push, as in the reference
 
     if has_hot:  # back into the heap, so a paused search resumes from its arrays alone
-        size = _push(heap, size, hot_f, hot_h, hot_o, hot_cell)
+        size = _push(heap, pos, size, hot_f, hot_h, hot_o, hot_cell)
     ints[I_EXPANDED] = expanded
     ints[I_VISITED] = visited
     ints[I_COUNTER] = counter
@@ -324,7 +356,7 @@ def best_first(passable, cost, offsets, steps, ints, floats, stamp, g, parent, h
 
 
 @njit(cache=True)
-def breadth_first(passable, cost, offsets, steps, ints, stamp, g, parent, queue, budget):
+def breadth_first(moves, cost, offsets, steps, ints, stamp, g, parent, queue, budget):
     """Breadth-first search on the FIFO ``queue`` (one slot per cell), resumable.
 
     A cell is discovered once and keeps its first parent; ``g`` is the true
@@ -334,7 +366,6 @@ def breadth_first(passable, cost, offsets, steps, ints, stamp, g, parent, queue,
     width = ints[I_WIDTH]
     goal = ints[I_GOAL]
     n_nbrs = ints[I_NEIGHBORS]
-    rule = ints[I_RULE]
     max_exp = ints[I_MAX_EXPANSIONS]
     has_cost = ints[I_HAS_COST] != 0
     seen = 2 * ints[I_GEN]
@@ -369,11 +400,12 @@ def breadth_first(passable, cost, offsets, steps, ints, stamp, g, parent, queue,
             status = FOUND
             break
         g_node = g[node]
+        legal = moves[node]
         for k in range(n_nbrs):
-            v = node + offsets[k]
-            if passable[v] == 0 or stamp[v] >= seen:
+            if (legal >> k) & 1 == 0:
                 continue
-            if k >= 4 and not _diagonal_allowed(passable, node, offsets[O_SIDE_ROW + k], offsets[O_SIDE_COL + k], rule):
+            v = node + offsets[k]
+            if stamp[v] >= seen:
                 continue
             if has_cost:
                 g[v] = g_node + steps[k] * cost[v]
