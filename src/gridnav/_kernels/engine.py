@@ -20,9 +20,9 @@ cost       8       entry costs, only for grids with a cost array
 ========== ======= ==========================================================
 
 That is 21 bytes per cell (29 with costs), plus the open list: 32 bytes per
-heap row (f key, h key, insertion number, cell), at most one row per open
-cell, which starts at 1024 rows and doubles when full, so it is sized by the
-largest search, not by the map.
+heap row (f key, h key, insertion number, cell), one live row per open cell
+plus the few dead rows the kernel leaves behind. The heap starts at 1024 rows
+and doubles when full, so it is sized by the largest search, not by the map.
 
 Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
 kernel runs in chunks of :data:`CHUNK_EXPANSIONS` expansions and this wrapper
