@@ -148,3 +148,6 @@ def test_workspace_is_within_the_documented_bytes_per_cell():
     per_cell = numba_engine.workspace_bytes_per_cell(has_cost=False, bfs=False)
     assert per_cell == 21 <= 24  # docs/engine.md and the budget
     assert engine.workspace_bytes == per_cell * padded + numba_engine.INITIAL_HEAP_ROWS * 32
+    four = Planner(grid, backend="numba", neighborhood=4)._engine  # lazy deletion: no heap positions
+    assert numba_engine.workspace_bytes_per_cell(has_cost=False, bfs=False, neighborhood=4) == 17
+    assert four.workspace_bytes == 17 * padded + numba_engine.INITIAL_HEAP_ROWS * 32

@@ -14,12 +14,13 @@ moves      1       legal moves: bit k set when move k of OFFSETS is legal
 stamp      4       generation stamp: reached / closed in the current query
 g          8       cost from the start (read only where the stamp is current)
 parent     4       padded index of the parent
-pos        4       heap row of each open cell (``astar``, ``dijkstra``, ``greedy``)
+pos        4       heap row of each open cell, 8 neighbours only (not ``bfs``)
 queue      4       FIFO, only for ``bfs`` (instead of ``pos``)
 cost       8       entry costs, only for grids with a cost array
 ========== ======= ==========================================================
 
-That is 21 bytes per cell (29 with costs), plus the open list: 32 bytes per
+That is 21 bytes per cell (29 with costs; 17 with 4 neighbours or ``bfs``,
+which keep no ``pos``), plus the open list: 32 bytes per
 heap row (f key, h key, insertion number, cell), one live row per open cell
 plus the few dead rows the kernel leaves behind. The heap starts at 1024 rows
 and doubles when full, so it is sized by the largest search, not by the map.
@@ -70,9 +71,10 @@ _EMPTY_PATH = np.zeros((0, 2), dtype=np.int64)
 _EMPTY_PATH.setflags(write=False)
 
 
-def workspace_bytes_per_cell(has_cost: bool, bfs: bool) -> int:
+def workspace_bytes_per_cell(has_cost: bool, bfs: bool, neighborhood: int = 8) -> int:
     """Bytes of workspace per padded cell (the heap comes on top, sized by the search)."""
-    return 1 + 4 + 8 + 4 + (8 if has_cost else 0) + 4  # + queue (bfs) or heap positions
+    extra = 4 if bfs or neighborhood == 8 else 0  # the BFS queue, or heap positions with 8 neighbours
+    return 1 + 4 + 8 + 4 + (8 if has_cost else 0) + extra
 
 
 def flat_offsets(neighborhood: int, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -153,7 +155,8 @@ class NumbaEngine:
             self._heap = None
         else:
             self._queue = None
-            self._pos = np.empty(cells, dtype=np.int32)  # read only for open cells
+            # Heap rows of open cells, read only for open cells; empty = the lazy scheme (4 neighbours).
+            self._pos = np.empty(cells if options.neighborhood == 8 else 0, dtype=np.int32)
             self._heap = np.empty((min(INITIAL_HEAP_ROWS, max(cells, 16)), 4), dtype=np.int64)
         self._generation = 0
         template = np.zeros(k.N_INTS, dtype=np.int64)

@@ -12,11 +12,14 @@ the reference engine (:mod:`gridnav.search`), restated for flat arrays:
   corner rule met), computed once per map; neighbours are relaxed in that
   order.
 * The open list is a binary heap of rows ``(f key, h key, insertion number,
-  cell)`` compared in that order (:mod:`gridnav.tiebreak`), with one row per
-  open cell: when a cell's G improves, its row takes the smaller of its old
-  and new keys in place (``pos[cell]`` is the row's index). The reference
-  pushes a second entry instead and skips whichever pops last; both expand
-  the cell at the smaller key, so the pop order is the same.
+  cell)`` compared in that order (:mod:`gridnav.tiebreak`). With 8
+  neighbours it keeps one live row per open cell: when a cell's G improves,
+  its row takes the smaller of its old and new keys in place (``pos[cell]`` is
+  the row's index). The reference pushes a second entry instead and skips
+  whichever pops last; both expand the cell at the smaller key, so the pop
+  order is the same. With 4 neighbours (few re-pushes, so tracking rows costs
+  more than it saves) ``pos`` is empty and deletion is lazy, as in the
+  reference: an entry whose cell is closed is skipped.
 * Per-query state costs nothing to reset: ``stamp[i]`` holds ``2 * gen`` when
   the cell was reached in query ``gen`` and ``2 * gen + 1`` once it is closed;
   any smaller value means "not reached in this query", so ``g`` and ``parent``
@@ -131,7 +134,7 @@ def _sift_up(heap, pos, i, fkey, hkey, order, cell):
     """Place a row at the hole ``i``: move parents down until the row's place is found.
 
     ``pos[cell]`` follows every row that moves, so a cell's row can be found
-    (and its key lowered) in place.
+    (and its key lowered) in place; an empty ``pos`` (lazy scheme) is not kept.
     """
     while i > 0:
         p = (i - 1) >> 1
@@ -141,13 +144,15 @@ def _sift_up(heap, pos, i, fkey, hkey, order, cell):
         heap[i, 1] = heap[p, 1]
         heap[i, 2] = heap[p, 2]
         heap[i, 3] = heap[p, 3]
-        pos[heap[p, 3]] = i
+        if pos.size:
+            pos[heap[p, 3]] = i
         i = p
     heap[i, 0] = fkey
     heap[i, 1] = hkey
     heap[i, 2] = order
     heap[i, 3] = cell
-    pos[cell] = i
+    if pos.size:
+        pos[cell] = i
 
 
 @njit(cache=True)
@@ -182,7 +187,8 @@ def _pop(heap, pos, size):
         heap[i, 1] = heap[child, 1]
         heap[i, 2] = heap[child, 2]
         heap[i, 3] = heap[child, 3]
-        pos[heap[child, 3]] = i
+        if pos.size:
+            pos[heap[child, 3]] = i
         i = child
     # Now the hole is at i; place the former last row there and sift it up.
     _sift_up(heap, pos, i, heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3])
@@ -211,6 +217,7 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
     weight = floats[F_WEIGHT]
     h_scale = floats[F_H_SCALE]
     capacity = heap.shape[0]
+    indexed = pos.size > 0  # keys lowered in place; else re-pushes, as the reference
 
     expanded = ints[I_EXPANDED]
     visited = ints[I_VISITED]
@@ -259,7 +266,7 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
         else:
             node = _pop(heap, pos, size)
             size -= 1
-        if node == DEAD:  # a row left behind when its cell became the hot entry
+        if node == DEAD or stamp[node] == closed:  # dead row / stale entry (lazy scheme)
             continue
         if max_exp >= 0 and expanded >= max_exp:
             status = LIMIT_REACHED
@@ -300,9 +307,10 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
             # A new row beats the hot entry or heap row it is compared with only on
             # (f key, h key): its insertion number is the newest, so it loses ties.
             beats_hot = has_hot and ((fk < hot_f) | ((fk == hot_f) & (hk < hot_h)))
-            if sv < seen:  # first reached: a new entry
-                visited += 1
-                stamp[v] = seen
+            if sv < seen or not indexed:  # a new entry (or a re-push, lazy scheme)
+                if sv < seen:
+                    visited += 1
+                    stamp[v] = seen
                 if beats_hot:
                     size = _push(heap, pos, size, hot_f, hot_h, hot_o, hot_cell)
                     hot_f, hot_h, hot_o, hot_cell = fk, hk, counter, v
