@@ -19,10 +19,11 @@ queue      4       FIFO, only for ``bfs`` (instead of ``pos``)
 cost       8       entry costs, only for grids with a cost array
 ========== ======= ==========================================================
 
-That is 21 bytes per cell (29 with costs; 17 with 4 neighbours or ``bfs``,
-which keep no ``pos``), plus the open list: 32 bytes per
-heap row (f key, h key, insertion number, cell), one live row per open cell
-plus the few dead rows the kernel leaves behind. The heap starts at 1024 rows
+That is 21 bytes per cell (29 with costs; 17 for the heap searches with 4
+neighbours, which keep no ``pos``), plus the open list: 32 bytes per
+heap row (f key, h key, insertion number, cell): with 8 neighbours one live
+row per open cell plus a few dead ones, with 4 stale entries too (lazy
+deletion). The heap starts at 1024 rows
 and doubles when full, so it is sized by the largest search, not by the map.
 
 Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
