@@ -17,9 +17,10 @@ the reference engine (:mod:`gridnav.search`), restated for flat arrays:
   its row takes the smaller of its old and new keys in place (``pos[cell]`` is
   the row's index). The reference pushes a second entry instead and skips
   whichever pops last; both expand the cell at the smaller key, so the pop
-  order is the same. With 4 neighbours (few re-pushes, so tracking rows costs
-  more than it saves) ``pos`` is empty and deletion is lazy, as in the
-  reference: an entry whose cell is closed is skipped.
+  order is the same. With 4 neighbours (where most re-pushes go straight to
+  the hot entry, so tracking rows costs more than it saves) ``pos`` is empty
+  and deletion is lazy, as in the reference: an entry whose cell is closed is
+  skipped.
 * Per-query state costs nothing to reset: ``stamp[i]`` holds ``2 * gen`` when
   the cell was reached in query ``gen`` and ``2 * gen + 1`` once it is closed;
   any smaller value means "not reached in this query", so ``g`` and ``parent``
