@@ -40,3 +40,13 @@ def movingai_dir() -> Path:
 @pytest.fixture
 def ros_dir() -> Path:
     return require_shared_data("ros")
+
+
+def run_cli(argv, capsys):
+    """Run the ``gridnav`` entry point in-process; return (exit code, stdout, stderr)."""
+    from gridnav.cli import main
+
+    with pytest.raises(SystemExit) as info:
+        main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return info.value.code, out, err

@@ -8,7 +8,9 @@ import sys
 
 import pytest
 
-from gridnav.cli import EXIT_BAD_INPUT, EXIT_NO_PATH, EXIT_OK, main
+from gridnav.cli import EXIT_BAD_INPUT, EXIT_NO_PATH, EXIT_OK
+
+from conftest import run_cli as run
 
 MAP = "type octile\nheight 4\nwidth 5\nmap\n.....\n.@@@.\n.@.@.\n.@@@.\n"
 
@@ -20,11 +22,6 @@ def map_file(tmp_path):
     return path
 
 
-def run(argv, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return info.value.code, out, err
 
 
 def test_plan_json_has_the_documented_keys(map_file, capsys):

@@ -11,17 +11,12 @@ import pytest
 import yaml
 from PIL import Image
 
-from gridnav.cli import main
+from conftest import run_cli as run
 
 TB3 = ("turtlebot3_world", "map.yaml")
 ROBOT = ["--start-xy", "-2.0,-0.5", "--goal-xy", "1.5,0.5", "--robot-radius", "0.2"]
 
 
-def run(argv, capsys):
-    with pytest.raises(SystemExit) as info:
-        main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return info.value.code, out, err
 
 
 def test_plan_in_metres_json(ros_dir, capsys):
