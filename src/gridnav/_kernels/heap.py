@@ -22,6 +22,7 @@ __all__ = ["ROOT", "before", "less", "sift_up", "push", "pop", "heap_rows"]
 
 ROOT = 1
 _LINE = 64
+_ONE = np.uint64(1)
 
 
 def heap_rows(capacity: int) -> np.ndarray:
@@ -50,8 +51,10 @@ def sift_up(heap, pos, i, fkey, hkey, order, cell):
     ``pos[cell]`` follows every row that moves, so a cell's row can be found
     (and its key lowered) in place; an empty ``pos`` (lazy scheme) is not kept.
     """
-    while i > ROOT:
-        p = i >> 1
+    # Unsigned indices: numba then skips its negative-index wrap-around on every access.
+    i = np.uint64(i)
+    while i > _ONE:
+        p = i >> _ONE
         if before(heap[p, 0], heap[p, 1], heap[p, 2], fkey, hkey, order):
             break
         heap[i, 0] = heap[p, 0]
@@ -86,15 +89,15 @@ def pop(heap, pos, size):
     rarely rises far: about half the comparisons of the textbook sift-down.
     """
     cell = heap[ROOT, 3]
-    last = size
-    if last == ROOT:
+    last = np.uint64(size)
+    if last == _ONE:
         return cell
-    i = ROOT
+    i = _ONE
     while True:
-        child = 2 * i
+        child = i << _ONE
         if child >= last:
             break
-        right = child + 1
+        right = child + _ONE
         if right < last and less(heap, right, child):
             child = right
         heap[i, 0] = heap[child, 0]
