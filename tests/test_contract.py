@@ -1,4 +1,9 @@
-"""The contract's written claims, checked empirically: heuristic table and tie-break rule."""
+"""The contract's written claims, checked empirically: heuristic table and tie-break rule.
+
+The tie-break oracle (``naive_best_first``) restates the rule and the heuristic formulas from
+``docs/contract.md`` instead of importing ``gridnav.tiebreak`` or ``gridnav.heuristics``, and both
+engines are compared with it: expansion order, counts, path and cost.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +15,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import gridnav
+from gridnav.backends import numba_available
 from gridnav.heuristics import HEURISTICS, resolve_heuristic
 from gridnav.tiebreak import priority_key
+from gridnav.trace import EVENT_NAMES
 
 from oracle import distances_to, moves
 
@@ -91,55 +98,226 @@ def test_equal_sums_in_different_orders_tie():
     assert differing > 0, "no order gave a different float: the test shows nothing"
 
 
-def naive_astar_order(blocked, start, goal, neighborhood, rule, heuristic, weight=1.0):
-    """The tie-break rule in its most obvious form: scan the open list for the minimum each time."""
-    rows, cols = blocked.shape
+# ------------------------------------------------------------------ the tie-break rule, restated
+# The contract (docs/contract.md, "Tie-breaking" and "Heuristics") written out again here, from the
+# page and not from gridnav's modules: if gridnav.tiebreak or gridnav.heuristics drifted from the
+# written rule, an oracle that imported them would drift with them.
+QUANTUM = 2.0 ** -30  # "f and h are compared as integers on a quantum of 2^-30 cells"
+ROOT2 = math.sqrt(2.0)
+
+
+def written_key(value: float) -> int:
+    """``value`` rounded to the nearest multiple of the quantum (halves up), as an integer count."""
+    return math.floor(value / QUANTUM + 0.5)
+
+
+def written_estimate(name: str, dr: int, dc: int) -> float:
+    """The formulas of the contract's heuristic table, on absolute differences."""
+    if name == "manhattan":
+        return float(dr + dc)
+    if name == "euclidean":
+        return math.sqrt(float(dr * dr + dc * dc))
+    if name == "octile":
+        return (ROOT2 - 2.0) * float(min(dr, dc)) + float(dr + dc)
+    if name == "chebyshev":
+        return float(max(dr, dc))
+    assert name == "zero", name
+    return 0.0
+
+
+# The contract's neighbour order: N, E, S, W, then NE, SE, SW, NW.
+NEIGHBOUR_RANK = {(-1, 0): 0, (0, 1): 1, (1, 0): 2, (0, -1): 3, (-1, 1): 4, (1, 1): 5, (1, -1): 6, (-1, -1): 7}
+
+
+def naive_best_first(blocked, cost, start, goal, neighborhood, rule, heuristic, weight=1.0, greedy=False,
+                     key=written_key):
+    """A*, Dijkstra or greedy best-first search in its most obvious form.
+
+    The open list is a plain list scanned for the entry with the lowest
+    ``(f key, h key, insertion number)`` at every step; a popped entry of a
+    closed cell is skipped; a closed cell is never reopened. A* keeps a
+    neighbour's cheaper ``g`` (strictly cheaper only) and pushes a new entry;
+    greedy orders by ``h`` alone and a cell keeps the parent it was first
+    reached from (it is pushed once, never updated). ``h`` is scaled by the
+    least cost of a free cell. ``key`` is the priority key (the written rule
+    unless a test asks for another).
+
+    Returns ``(order, visited, path, cost, events)``: ``path`` is None when the
+    goal was not reached; ``events`` are ``("open" | "update", cell, parent, g,
+    h, f)`` and ``("expand", cell, parent)`` in the order they happen.
+    """
     legal = {}
-    for r, c, r2, c2, step in moves(blocked, neighborhood, rule):
+    for r, c, r2, c2, step in moves(blocked, neighborhood, rule):  # tests/oracle.py's own move rules
         legal.setdefault((r, c), []).append(((r2, c2), step))
-    # gridnav's written neighbour order: N, E, S, W, then NE, SE, SW, NW.
-    rank = {(-1, 0): 0, (0, 1): 1, (1, 0): 2, (0, -1): 3, (-1, 1): 4, (1, 1): 5, (1, -1): 6, (-1, -1): 7}
-    g = {start: 0.0}
-    open_entries = [(start, weight * _h(heuristic, start, goal, 1.0), _h(heuristic, start, goal, 1.0), 0)]
+    free_costs = [] if cost is None else [float(cost[r, c]) for r, c in np.argwhere(~blocked)]
+    scale = min(free_costs) if free_costs else 1.0
+
+    def h_of(cell):
+        return written_estimate(heuristic, abs(cell[0] - goal[0]), abs(cell[1] - goal[1])) * scale
+
+    g, parent = {start: 0.0}, {start: None}
+    h0 = h_of(start)
+    f0 = h0 if greedy else weight * h0
+    open_entries = [(f0, h0, 0, start)]
+    events = [("open", start, None, 0.0, h0, f0)]
     counter, closed, order = 1, set(), []
     while open_entries:
-        best = min(open_entries, key=lambda e: (priority_key(e[1]), priority_key(e[2]), e[3]))
+        best = min(open_entries, key=lambda e: (key(e[0]), key(e[1]), e[2]))
         open_entries.remove(best)
-        node = best[0]
+        node = best[3]
         if node in closed:
             continue
         closed.add(node)
         order.append(node)
+        events.append(("expand", node, parent[node]))
         if node == goal:
-            break
-        for nxt, step in sorted(legal.get(node, []), key=lambda m: rank[(m[0][0] - node[0], m[0][1] - node[1])]):
-            new_g = g[node] + step
-            if nxt in closed or (nxt in g and new_g >= g[nxt]):
+            path = [node]
+            while parent[path[-1]] is not None:
+                path.append(parent[path[-1]])
+            return order, len(g), path[::-1], g[goal], events
+        for nxt, step in sorted(legal.get(node, []), key=lambda m: NEIGHBOUR_RANK[(m[0][0] - node[0], m[0][1] - node[1])]):
+            if nxt in closed:
                 continue
-            g[nxt] = new_g
-            h = _h(heuristic, nxt, goal, 1.0)
-            open_entries.append((nxt, new_g + weight * h, h, counter))
+            new_g = g[node] + step * (1.0 if cost is None else float(cost[nxt]))
+            known = nxt in g
+            if known and (greedy or new_g >= g[nxt]):  # greedy: the first parent stays
+                continue
+            g[nxt], parent[nxt] = new_g, node
+            h = h_of(nxt)
+            f = h if greedy else new_g + weight * h
+            open_entries.append((f, h, counter, nxt))
+            events.append(("update" if known else "open", nxt, node, new_g, h, f))
             counter += 1
-    return order
+    return order, len(g), None, math.nan, events
 
 
-@settings(max_examples=200)
-@given(
-    st.integers(1, 14), st.integers(1, 14), st.integers(0, 2**31), st.sampled_from([4, 8]),
-    st.sampled_from(RULES), st.sampled_from(["octile", "manhattan", "euclidean", "zero"]),
-    st.sampled_from([1.0, 2.0]),
-)
-def test_expansion_order_follows_the_written_tie_break_rule(rows, cols, seed, neighborhood, rule, heuristic, weight):
+def trace_events(trace):
+    """A :class:`gridnav.SearchTrace` as the naive search's event tuples."""
+    out = []
+    for kind, cell, parent, g, h, f in zip(trace.kind.tolist(), trace.cell.tolist(), trace.parent.tolist(),
+                                           trace.g.tolist(), trace.h.tolist(), trace.f.tolist()):
+        name = EVENT_NAMES[kind]
+        cell, parent = tuple(cell), (None if parent == [-1, -1] else tuple(parent))
+        out.append((name, cell, parent) if name == "expand" else (name, cell, parent, g, h, f))
+    return out
+
+
+def check_engines_follow_the_written_rule(blocked, cost, start, goal, options):
+    """Both engines record exactly the naive search's events (so its expansion order, parents, g,
+    h and f) and return its counts, path and cost."""
+    algorithm = options["algorithm"]
+    heuristic = "zero" if algorithm == "dijkstra" else options["heuristic"]
+    weight = options["weight"] if algorithm == "astar" else 1.0
+    order, visited, path, total, events = naive_best_first(
+        blocked, cost, start, goal, options["neighborhood"], options["corner_cutting"], heuristic, weight,
+        greedy=algorithm == "greedy")
+    grid = gridnav.Grid(blocked, cost)
+    for backend in ENGINES:
+        result = gridnav.plan(grid, start, goal, backend=backend, trace=True, **options)
+        where = (backend, options, start, goal)
+        assert [tuple(c) for c in result.trace.order.tolist()] == order, where
+        assert trace_events(result.trace) == events, where
+        assert (result.expanded, result.visited) == (len(order), visited), where
+        assert result.found == (path is not None), where
+        if path is not None:
+            assert [tuple(c) for c in result.path.tolist()] == path, where
+            assert result.cost == total, where  # the same sums in the same order: equal to the last bit
+
+
+ENGINES = ["python"] + (["numba"] if numba_available() else [])
+BOUNDARY_COSTS = np.array([0.1, 0.2, 0.3, 0.7])  # sums of these put keys next to a quantum boundary
+BOUNDARY_BLOCKS, BOUNDARY_PER_BLOCK = 4, 100
+
+
+@st.composite
+def tie_problems(draw):
+    rows, cols = draw(st.integers(1, 14)), draw(st.integers(1, 14))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    blocked = rng.random((rows, cols)) < draw(st.sampled_from([0.0, 0.15, 0.3]))
+    cost = {
+        "none": None,
+        "boundary": rng.choice(BOUNDARY_COSTS, size=(rows, cols)),
+        "uniform": rng.uniform(0.3, 3.7, size=(rows, cols)),
+    }[draw(st.sampled_from(["none", "boundary", "uniform"]))]
+    start = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    goal = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
+    blocked[start] = blocked[goal] = False
+    options = dict(
+        algorithm=draw(st.sampled_from(["astar", "dijkstra", "greedy"])),
+        heuristic=draw(st.sampled_from(["octile", "manhattan", "euclidean", "chebyshev", "zero"])),
+        neighborhood=draw(st.sampled_from([4, 8])), corner_cutting=draw(st.sampled_from(RULES)),
+        weight=draw(st.sampled_from([1.0, 1.0, 1.5, 2.0])),
+    )
+    return blocked, cost, start, goal, options
+
+
+@settings(max_examples=300)
+@given(tie_problems())
+def test_expansion_order_follows_the_written_tie_break_rule(problem):
+    """A*, Dijkstra and greedy, both engines: the naive search's order, counts, path and cost."""
+    check_engines_follow_the_written_rule(*problem)
+
+
+def boundary_problem(seed):
+    """A seeded problem whose costs come from {0.1, 0.2, 0.3, 0.7}: sums of them land next to key boundaries."""
     rng = np.random.default_rng(seed)
-    blocked = rng.random((rows, cols)) < 0.25
+    rows, cols = (int(v) for v in rng.integers(8, 21, size=2))
+    blocked = rng.random((rows, cols)) < 0.15
+    cost = rng.choice(BOUNDARY_COSTS, size=(rows, cols))
     start = (int(rng.integers(rows)), int(rng.integers(cols)))
     goal = (int(rng.integers(rows)), int(rng.integers(cols)))
     blocked[start] = blocked[goal] = False
-    result = gridnav.plan(gridnav.Grid(blocked), start, goal, heuristic=heuristic, neighborhood=neighborhood,
-                          corner_cutting=rule, weight=weight, trace=True, backend="python")
-    expected = naive_astar_order(blocked, start, goal, neighborhood, rule, heuristic, weight)
-    assert [tuple(c) for c in result.trace.order.tolist()] == expected
-    assert result.expanded == len(expected)
+    options = dict(algorithm=str(rng.choice(["astar", "dijkstra", "greedy"])),
+                   heuristic=str(rng.choice(["octile", "euclidean", "chebyshev"])),
+                   neighborhood=int(rng.choice([4, 8])), corner_cutting=str(rng.choice(RULES)),
+                   weight=float(rng.choice([1.0, 1.1, 1.5])))
+    return blocked, cost, start, goal, options
+
+
+@pytest.mark.parametrize("block", range(BOUNDARY_BLOCKS))
+def test_keys_next_to_a_quantum_boundary_follow_the_written_rule(block):
+    """Deterministic problems (so the check never depends on luck) where a coarser quantum or a
+    key rounded down instead of to the nearest changes the expansion order of some of them."""
+    for seed in range(block * BOUNDARY_PER_BLOCK, (block + 1) * BOUNDARY_PER_BLOCK):
+        check_engines_follow_the_written_rule(*boundary_problem(seed))
+
+
+def test_the_boundary_problems_tell_a_wrong_key_rule_from_the_written_one():
+    """The problems above are not blind to the key rule: a quantum of 2^-10 instead of 2^-30, or
+    keys rounded down instead of to the nearest, change the naive search's order on some of them."""
+    def coarse(value):
+        return math.floor(value * 2.0**10 + 0.5)
+
+    def rounded_down(value):
+        return math.floor(value / QUANTUM)
+
+    changed = {"coarse": 0, "rounded_down": 0}
+    for seed in range(BOUNDARY_BLOCKS * BOUNDARY_PER_BLOCK):
+        blocked, cost, start, goal, options = boundary_problem(seed)
+        algorithm = options["algorithm"]
+        args = (blocked, cost, start, goal, options["neighborhood"], options["corner_cutting"],
+                "zero" if algorithm == "dijkstra" else options["heuristic"],
+                options["weight"] if algorithm == "astar" else 1.0, algorithm == "greedy")
+        written = naive_best_first(*args)[0]
+        for name, key in (("coarse", coarse), ("rounded_down", rounded_down)):
+            changed[name] += naive_best_first(*args, key=key)[0] != written
+    assert min(changed.values()) >= 5, changed
+
+
+def test_priority_keys_are_the_written_rule():
+    """gridnav's key (and the compiled one) on values at, just below and just above half a quantum."""
+    rng = np.random.default_rng(1)
+    values = [0.0, 1.0, 0.3, 0.1 + 0.2, 1e6 / 3]
+    for k in rng.integers(0, 2**40, size=200).tolist():
+        half = (k + 0.5) * QUANTUM
+        values += [k * QUANTUM, half, math.nextafter(half, 0.0), math.nextafter(half, math.inf)]
+    values += (rng.random(200) * 50).tolist()
+    expected = [written_key(v) for v in values]
+    assert [priority_key(v) for v in values] == expected
+    if numba_available():
+        from gridnav._kernels.keys import key
+
+        assert [int(key(v)) for v in values] == expected
 
 
 def test_search_is_deterministic():
