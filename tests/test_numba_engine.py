@@ -7,6 +7,7 @@ hypothesis examples, the bodies being slow when interpreted).
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -30,8 +31,21 @@ ALGORITHMS = list(gridnav.ALGORITHMS)
 HEURISTIC_NAMES = list(HEURISTICS)
 
 
-def assert_same(fast, slow, where=""):
-    """Exact agreement: the floats too, not approximately."""
+ROOT2 = math.sqrt(2.0)
+
+
+def walked_cost(path, cost):
+    """The cost of a path summed here, step by step in path order (as the engines add g), from steps
+    of 1 and sqrt(2) restated in this file: a wrong step table in gridnav cannot agree with it."""
+    total = 0.0
+    for (r, c), (r2, c2) in zip(path[:-1].tolist(), path[1:].tolist()):
+        step = ROOT2 if r != r2 and c != c2 else 1.0
+        total = total + step * (1.0 if cost is None else float(cost[r2, c2]))
+    return total
+
+
+def assert_same(fast, slow, where="", cost=None):
+    """Exact agreement: the floats too, not approximately; and the cost is the path's, recomputed."""
     assert fast.backend == "numba" and slow.backend == "python"
     assert fast.status is slow.status, where
     assert fast.expanded == slow.expanded, where
@@ -41,6 +55,7 @@ def assert_same(fast, slow, where=""):
     if slow.found:
         assert fast.cost == slow.cost, where
         assert fast.length == slow.length, where
+        assert fast.cost == walked_cost(fast.path, cost), where
     else:
         assert np.isnan(fast.cost) and np.isnan(fast.length)
     assert (fast.trace is None) == (slow.trace is None), where
@@ -57,11 +72,13 @@ def problems(draw):
     rng = np.random.default_rng(seed)
     blocked = rng.random((rows, cols)) < density
     cost = None
-    kind = draw(st.sampled_from(["none", "integer", "float"]))
+    kind = draw(st.sampled_from(["none", "integer", "float", "boundary"]))
     if kind == "integer":
         cost = rng.integers(1, 5, size=(rows, cols)).astype(float)
     elif kind == "float":
         cost = rng.uniform(0.3, 3.7, size=(rows, cols))  # floats whose sums round differently
+    elif kind == "boundary":
+        cost = rng.choice([0.1, 0.2, 0.3, 0.7], size=(rows, cols))  # sums next to a tie-break quantum boundary
     grid = Grid(blocked, cost)
     options = dict(
         algorithm=draw(st.sampled_from(ALGORITHMS)),
@@ -91,7 +108,8 @@ def test_numba_equals_reference_on_random_problems(problem, chunk):
     numba_engine.CHUNK_EXPANSIONS = chunk
     try:
         for start, goal, trace in queries:
-            assert_same(fast.plan(start, goal, trace=trace), slow.plan(start, goal, trace=trace), (options, start, goal))
+            assert_same(fast.plan(start, goal, trace=trace), slow.plan(start, goal, trace=trace), (options, start, goal),
+                        grid.cost)
     finally:
         numba_engine.CHUNK_EXPANSIONS = saved
 
@@ -109,7 +127,22 @@ def test_numba_equals_reference_on_a_larger_cost_map(algorithm, neighborhood):
     free = np.argwhere(~blocked)
     for i in range(4):
         start, goal = (tuple(int(v) for v in free[j]) for j in rng.integers(0, len(free), 2))
-        assert_same(fast.plan(start, goal), slow.plan(start, goal), (start, goal))
+        assert_same(fast.plan(start, goal), slow.plan(start, goal), (start, goal), cost)
+
+
+@pytest.mark.parametrize("block", range(4))
+def test_numba_equals_reference_next_to_quantum_boundaries(block):
+    """Seeded problems with costs from {0.1, 0.2, 0.3, 0.7}, whose keys fall next to a quantum boundary
+    (a kernel key rounded down instead of to the nearest differs from the reference on some of them)."""
+    from test_contract import boundary_problem
+
+    per_block = 25 if INTERPRETED else 100
+    for seed in range(block * per_block, (block + 1) * per_block):
+        blocked, cost, start, goal, options = boundary_problem(seed)
+        grid = Grid(blocked, cost)
+        fast = gridnav.plan(grid, start, goal, backend="numba", trace=True, **options)
+        slow = gridnav.plan(grid, start, goal, backend="python", trace=True, **options)
+        assert_same(fast, slow, (seed, options), cost)
 
 
 def test_auto_backend_is_numba_and_python_stays_available():
@@ -137,7 +170,7 @@ def test_the_kernels_trace_the_same_events_as_the_reference():
             fast = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="numba")
             slow = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="python")
             a, b = fast.plan((0, 0), (59, 59), trace=True), slow.plan((0, 0), (59, 59), trace=True)
-            assert_same(a, b, (algorithm, neighborhood))
+            assert_same(a, b, (algorithm, neighborhood), grid.cost)
             assert a.found
             assert len(a.trace) > numba_engine.INITIAL_EVENTS or algorithm in ("astar", "greedy")
             assert a.trace.equals(b.trace), (algorithm, neighborhood)
