@@ -7,6 +7,7 @@ import re
 
 import pytest
 
+from gridnav import PlanStatus
 from gridnav.heuristics import ALIASES, HEURISTICS
 
 from conftest import ROOT
@@ -55,33 +56,87 @@ def test_examples_in_the_docs_run(page):
     if not path.exists():
         pytest.fail(f"{page} is missing")
     result = doctest.testfile(str(path), module_relative=False, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0, f"{page} has no '>>>' example: the doctest would check nothing"
     assert result.failed == 0
 
 
+STATUSES = {status.value for status in PlanStatus}
+
+
 def console_examples(page):
-    """``$ gridnav ...`` lines of a page's console blocks, with the exit code they document."""
+    """``$ gridnav ...`` lines of a page's console blocks, with the exit code and the status they document.
+
+    A comment ``# exits N`` gives the exit code (0 without one); a status name in the comment
+    (``START_BLOCKED``, ...) the plan's status, ``FOUND`` for a plan command documented to exit 0.
+    """
     for line in (ROOT / page).read_text().splitlines():
         if line.startswith("$ gridnav "):
             command, _, comment = line[2:].partition("#")
             m = re.search(r"exits (\d+)", comment)
-            yield command.split(), int(m.group(1)) if m else 0
+            code = int(m.group(1)) if m else 0
+            named = [word for word in re.findall(r"[A-Z_]+", comment) if word in STATUSES]
+            assert len(named) <= 1, line
+            status = named[0] if named else ("FOUND" if code == 0 else None)
+            yield command.split(), code, status
+
+
+def run_documented(command, data):
+    import subprocess
+    import sys
+
+    # the docs name the data where a checkout finds it; GRIDNAV_DATA may move it
+    argv = [sys.executable, "-m", "gridnav.cli", *(a.replace("../shared/data", data) for a in command[1:])]
+    return subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=300)
 
 
 @pytest.mark.parametrize("page", ["README.md", "docs/cli.md"])
-def test_console_examples_run_with_their_documented_exit_code(page):
-    import subprocess
-    import sys
+def test_console_examples_run_with_their_documented_exit_code_and_status(page):
+    import json
 
     from conftest import require_shared_data, shared_data_dir
 
     examples = list(console_examples(page))
     assert examples, f"{page} shows no console example"
-    if any("../shared/data" in " ".join(cmd) for cmd, _ in examples):
+    if any("../shared/data" in " ".join(cmd) for cmd, _, _ in examples):
         require_shared_data()
     data = str(shared_data_dir())
-    for command, code in examples:
-        # the docs name the data where a checkout finds it; GRIDNAV_DATA may move it
-        argv = [sys.executable, "-m", "gridnav.cli", *(a.replace("../shared/data", data) for a in command[1:])]
-        proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    for command, code, status in examples:
+        proc = run_documented(command, data)
         assert proc.returncode == code, (command, proc.stderr)
         assert "Traceback" not in proc.stderr
+        if command[1] == "plan":
+            # the status behind the exit code: exit 3 alone would not tell NO_PATH from START_BLOCKED
+            assert status is not None, f"{' '.join(command)}: document the status of an exit {code}"
+            if "--json" not in command:
+                proc = run_documented([*command, "--json"], data)
+            assert json.loads(proc.stdout)["status"] == status, command
+
+
+def _info_paragraph() -> str:
+    text = (ROOT / "docs" / "cli.md").read_text()
+    return next(p for p in text.split("\n\n") if p.startswith("`gridnav info` prints"))
+
+
+def test_cli_md_lists_exactly_the_fields_gridnav_info_prints(capsys):
+    """On a Moving AI map (no unknown mask, no resolution) and a ROS map (both), text and JSON."""
+    import json
+
+    from conftest import require_shared_data, run_cli
+
+    paragraph = _info_paragraph()
+    text_part, _, json_part = paragraph.partition("`--json`")
+    always_part, _, optional_part = text_part.partition("on every map")
+    named = lambda part: set(re.findall(r"`(\w+)`", part)) - {"null"}  # noqa: E731
+    always, optional, nullable = named(always_part), named(optional_part), named(json_part)
+    assert always and optional and nullable <= optional
+    folder = require_shared_data()
+    for path, printed in ((folder / "movingai" / "arena.map", always),
+                          (folder / "ros" / "turtlebot3_world" / "map.yaml", always | optional)):
+        code, out, _ = run_cli(["info", path], capsys)
+        assert code == 0
+        keys = [line.split()[0] for line in out.splitlines()]
+        assert len(keys) == len(set(keys)) and set(keys) == printed, path
+        code, out, _ = run_cli(["info", path, "--json"], capsys)
+        record = json.loads(out)
+        assert set(record) == printed | nullable, path
+        assert {k for k, v in record.items() if v is None} == (nullable - printed), path
