@@ -34,7 +34,7 @@ from gridnav.heuristics import HEURISTICS
 from gridnav.pipeline import Outcome
 from gridnav.registry import ALGORITHMS, AlgorithmSpec, register_algorithm, unregister_algorithm
 
-from conftest import require_shared_data
+from conftest import published_tolerance, require_shared_data
 from oracle import check_path, check_polyline, distances_from
 
 ALL_RULES = ("never", "one", "always")
@@ -214,9 +214,10 @@ def test_moving_ai_sample_meets_the_published_optima(name, backend):
                 check_path(grid.blocked, result.path, s.start, s.goal, 8, "never")
             else:
                 check_polyline(grid.blocked, result.path, s.start, s.goal, "never")
+            tolerance = published_tolerance(s)
             if bound is not None:
-                assert result.length <= bound * s.optimal_length + s.length_tolerance, (scen, s.line)
-            assert result.length >= s.optimal_length - s.length_tolerance, (scen, s.line)
+                assert result.length <= bound * s.optimal_length + tolerance, (scen, s.line)
+            assert result.length >= s.optimal_length - tolerance, (scen, s.line)
             checked += 1
     assert checked > 100
 

@@ -14,7 +14,7 @@ import pytest
 
 import gridnav
 
-from conftest import require_shared_data, shared_data_dir
+from conftest import printed_as_integer, published_tolerance, require_shared_data, shared_data_dir
 
 # scenario file -> map file (found by the .scen file's own name, not its map column)
 SCENARIO_FILES = {
@@ -80,6 +80,17 @@ def test_scenario_counts_and_versions(loaded):
     assert all(s.length_tolerance == 0.005 for s in scenarios)  # 2 decimals printed
 
 
+def test_integer_printed_optima_are_compared_exactly(loaded):
+    """The optima printed without decimals, counted from the files' own text, get the exact tolerance."""
+    folder = shared_data_dir() / "movingai"
+    printed = exact = 0
+    for name in SCENARIO_FILES:
+        lines = (folder / name).read_text().splitlines()[1:]
+        printed += sum(1 for line in lines if line.split() and "." not in line.split()[8])
+        exact += sum(1 for s in loaded(name)[1] if printed_as_integer(s) and published_tolerance(s) <= 1e-5)
+    assert printed == exact == 12_006  # more than half of the 22,294 (maze512-1-0: 11,960)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
 @pytest.mark.parametrize("scen_name", list(SCENARIO_FILES))
@@ -91,6 +102,6 @@ def test_reference_meets_published_optimal_lengths(loaded, scen_name, algorithm)
         assert (s.height, s.width) == grid.shape, f"{scen_name}:{s.line} is for another map size"
         result = planner.plan(s.start, s.goal)
         assert result, f"{scen_name}:{s.line}: {result.status}"
-        assert math.isclose(result.length, s.optimal_length, rel_tol=0, abs_tol=s.length_tolerance), (
+        assert math.isclose(result.length, s.optimal_length, rel_tol=0, abs_tol=published_tolerance(s)), (
             f"{scen_name}:{s.line}: length {result.length:.6f}, published {s.optimal_length}"
         )

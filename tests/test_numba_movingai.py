@@ -2,7 +2,8 @@
 
 The published optimal lengths assume sqrt(2) diagonals and no corner cutting,
 which is ``neighborhood=8, corner_cutting="never"``; each scenario's tolerance
-is the precision its file states (:attr:`gridnav.Scenario.length_tolerance`).
+is the precision its file states (:attr:`gridnav.Scenario.length_tolerance`), and about 1e-9 for
+an optimum printed as an integer, which is exact (``conftest.published_tolerance``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import pytest
 
 from gridnav import Planner, load_map, load_scenarios
 
-from conftest import require_shared_data
+from conftest import published_tolerance, require_shared_data
 
 EXPECTED_SCENARIOS = 22294
 
@@ -49,7 +50,7 @@ def test_numba_meets_every_published_optimal_length(algorithm):
             result = planner.plan(s.start, s.goal)
             where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
             assert result.found, where
-            assert abs(result.length - s.optimal_length) <= s.length_tolerance, (where, result.length, s.optimal_length)
+            assert abs(result.length - s.optimal_length) <= published_tolerance(s), (where, result.length, s.optimal_length)
             assert abs(result.cost - result.length) <= 1e-9 * max(1.0, result.length), where  # a sum vs. a product
             _check_moves(grid, result.path)
             checked += 1
