@@ -88,29 +88,92 @@ def test_ragged_ascii_grid(tmp_path):
         gridnav.load_map(write(tmp_path, "g.txt", "..x\n"))
 
 
+def expected_movingai_grid(text: str):
+    """What a Moving AI map text must parse to, read here from the format's rules; None if it is malformed.
+
+    ``type ...`` first, then ``height H`` and ``width W`` (positive integers), ``map``, then
+    exactly H rows of W characters of ``.GS`` (free) and ``@OTW`` (blocked); trailing blank lines
+    are ignored.
+    """
+    lines = text.splitlines()
+    if len(lines) < 4 or lines[0].split()[:1] != ["type"]:
+        return None
+    sizes = []
+    for line, key in ((lines[1], "height"), (lines[2], "width")):
+        parts = line.split()
+        if len(parts) != 2 or parts[0].lower() != key or not parts[1].isdigit() or int(parts[1]) == 0:
+            return None
+        sizes.append(int(parts[1]))
+    if lines[3].strip().lower() != "map":
+        return None
+    rows = lines[4:]
+    while rows and not rows[-1].strip():
+        rows.pop()
+    if len(rows) != sizes[0] or any(len(row) != sizes[1] or set(row) - set(".GS@OTW") for row in rows):
+        return None
+    return np.array([[ch in "@OTW" for ch in row] for row in rows], dtype=bool).reshape(sizes)
+
+
+def expected_ascii_grid(text: str):
+    """What an ASCII grid must parse to: the lines that are neither blank nor ``;`` comments, all of
+    one width, of ``.GS`` (free) and ``#@OTW`` (blocked); None if malformed."""
+    rows = [line.rstrip() for line in text.splitlines()]
+    rows = [row for row in rows if row and not row.startswith(";")]
+    if not rows or any(len(row) != len(rows[0]) or set(row) - set(".GS#@OTW") for row in rows):
+        return None
+    return np.array([[ch in "#@OTW" for ch in row] for row in rows], dtype=bool)
+
+
+def check_reader(parse, expected, data: bytes) -> None:
+    """``parse`` accepts exactly what ``expected`` reads (same cells), and refuses the rest with a MapFormatError."""
+    try:
+        text = data.decode("ascii")
+    except UnicodeDecodeError:
+        text = None
+    want = None if text is None else expected(text)
+    if want is None:
+        with pytest.raises(gridnav.MapFormatError):
+            parse(data, "fuzz")
+    else:
+        grid = parse(data, "fuzz")
+        assert grid.shape == want.shape and np.array_equal(grid.blocked, want)
+
+
+# Rows of equal width: valid grids, so the readers' success is checked as often as their refusals.
+grid_rows = st.integers(1, 6).flatmap(
+    lambda width: st.lists(st.text(alphabet=".GS@OTW", min_size=width, max_size=width), min_size=1, max_size=6))
+
+
 @settings(max_examples=300)
-@given(st.binary(max_size=300))
-def test_arbitrary_bytes_never_crash_the_readers(data):
+@given(st.one_of(
+    st.binary(max_size=300),
+    st.text(alphabet=".#@GS;\n x", max_size=80).map(str.encode),  # grids, comments, stray characters
+    grid_rows.map(lambda rows: "\n".join(rows).encode()),
+    grid_rows.map(lambda rows: f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n".encode()
+                  + "\n".join(rows).encode()),
+))
+def test_arbitrary_bytes_parse_exactly_when_the_format_allows(data):
     from gridnav.io.ascii import parse_ascii_grid
     from gridnav.io.movingai import parse_movingai_map
 
-    for parse in (parse_movingai_map, parse_ascii_grid):
-        try:
-            grid = parse(data, "fuzz")
-        except gridnav.MapFormatError:
-            continue
-        assert isinstance(grid, gridnav.Grid)
+    check_reader(parse_movingai_map, expected_movingai_grid, data)
+    check_reader(parse_ascii_grid, expected_ascii_grid, data)
 
 
-@settings(max_examples=200)
-@given(st.lists(st.sampled_from(["type octile", "height 2", "width 2", "map", "..", "@.", "", "height 9", "x"]), max_size=8))
-def test_shuffled_header_lines_never_crash(lines):
+HEADER_LINES = ["type octile", "height 2", "width 2", "map", "..", "@.", "", "height 9", "x", "T..", "map "]
+
+
+@settings(max_examples=300)
+@given(st.one_of(
+    st.lists(st.sampled_from(HEADER_LINES), max_size=8),
+    st.tuples(st.lists(st.sampled_from(["..", "@.", "G@"]), min_size=2, max_size=2), st.integers(0, 3)).map(
+        lambda t: HEADER_LINES[:4] + t[0] + [""] * t[1]),  # valid, with trailing blank lines
+    st.lists(st.sampled_from(HEADER_LINES[4:]), max_size=4).map(lambda rows: HEADER_LINES[:4] + rows),
+))
+def test_shuffled_header_lines_parse_exactly_when_the_format_allows(lines):
     from gridnav.io.movingai import parse_movingai_map
 
-    try:
-        parse_movingai_map("\n".join(lines).encode(), "fuzz")
-    except gridnav.MapFormatError:
-        pass
+    check_reader(parse_movingai_map, expected_movingai_grid, "\n".join(lines).encode())
 
 
 SCEN = "version 1\n0\tm.map\t4\t3\t0\t0\t3\t2\t3.82842712\n1 m.map 4 3 1 0 2 0 1.00\n"

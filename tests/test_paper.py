@@ -122,19 +122,24 @@ def test_connected_random_map_keeps_corners_free_and_joined(size, density, seed)
 @settings(max_examples=60)
 @given(blocked=st.integers(2, 9).flatmap(
     lambda n: st.lists(st.lists(st.booleans(), min_size=n, max_size=n), min_size=n, max_size=n)),
-    neighborhood=st.sampled_from([4, 8]))
-def test_scipy_oracle_agrees_with_reference_dijkstra(blocked, neighborhood):
-    grid = gridnav.Grid(np.array(blocked, dtype=bool))
+    neighborhood=st.sampled_from([4, 8]), backend=st.sampled_from(["python", "numba"]))
+def test_the_sweeps_scipy_oracle_agrees_with_dijkstra_in_both_engines(blocked, neighborhood, backend):
+    """``optimal_lengths`` (the sweep's own scipy oracle) against Dijkstra; the start is always free."""
+    blocked = np.array(blocked, dtype=bool)
+    blocked[0, 0] = False
+    grid = gridnav.Grid(blocked)
     n = grid.rows
-    if grid.blocked[0, 0]:
-        return
     dist = optimal_lengths(grid, (0, 0), neighborhood)
+    assert dist[0, 0] == 0.0
     for goal in [(n - 1, n - 1), (0, n - 1), (n - 1, 0)]:
-        result = gridnav.plan(grid, (0, 0), goal, algorithm="dijkstra", neighborhood=neighborhood)
-        if result:
-            assert result.length == pytest.approx(dist[goal], abs=1e-9)
+        result = gridnav.plan(grid, (0, 0), goal, algorithm="dijkstra", neighborhood=neighborhood, backend=backend)
+        assert result.backend == backend
+        if blocked[goal]:
+            assert result.status is gridnav.PlanStatus.GOAL_BLOCKED
+        elif math.isinf(dist[goal]):
+            assert result.status is gridnav.PlanStatus.NO_PATH
         else:
-            assert math.isinf(dist[goal]) or grid.blocked[goal]
+            assert result and result.length == pytest.approx(dist[goal], abs=1e-9)
 
 
 def test_octile_expanding_more_than_euclidean_is_always_a_matter_of_ties():

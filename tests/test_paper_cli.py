@@ -35,6 +35,21 @@ ROW_TYPES_2 = {"obstacles": bool, "neighborhood": int, "search_nodes": int, "exp
                "length": float}
 
 
+def manhattan_suboptimal_fraction(folder: Path) -> float:
+    """Recomputed from the written maps: Manhattan A* with 8 neighbours against scipy's optimum, corner to corner."""
+    import gridnav
+    from oracle import distances_from
+
+    maps = sorted(folder.glob("*.map"))
+    longer = 0
+    for path in maps:
+        grid = gridnav.load_map(path)
+        goal = (grid.rows - 1, grid.cols - 1)
+        result = gridnav.plan(grid, (0, 0), goal, heuristic="manhattan", neighborhood=8, corner_cutting="never")
+        longer += result.length > distances_from(grid.blocked, (0, 0), 8, "never")[goal] + 1e-9
+    return longer / len(maps)
+
+
 def test_results_json_follows_its_schema(paper_run):
     results = json.loads((paper_run / "results.json").read_text())
     assert len(results["table1"]) == 9
@@ -47,7 +62,7 @@ def test_results_json_follows_its_schema(paper_run):
             assert isinstance(row[key], kind), (key, row[key])
     sweep = results["sweep"]
     assert sweep["maps"] == 12 == len(results["sweep_maps"])  # 3 sizes x 4 densities x 1
-    assert 0.0 <= sweep["manhattan_suboptimal_fraction"] <= 1.0
+    assert sweep["manhattan_suboptimal_fraction"] == manhattan_suboptimal_fraction(paper_run / "maps" / "sweep")
     assert sweep["octile_optimal_fraction"] == 1.0
     heuristics = {(r["size"], r["heuristic"], r["neighborhood"]) for r in sweep["statistics"]}
     assert heuristics == {(s, h, n) for s in (10, 50, 200) for h in ("manhattan", "euclidean", "octile") for n in (4, 8)}

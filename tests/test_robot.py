@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.ndimage import label
 from scipy.spatial import cKDTree
 
 import gridnav
-from gridnav.robot import TIE_TOLERANCE, clearance_cells_squared, simplify_path
+from gridnav.robot import clearance_cells_squared, simplify_path
 from mapserver_oracle import cell_centres, read_ros_map
 
 # ----------------------------------------------------------- world <-> cell
@@ -83,9 +84,13 @@ def test_real_map_corners(ros_dir):
 
 
 # ---------------------------------------------------------------- inflation
+# docs/robot-maps.md: "closer than the radius" is dr**2 + dc**2 < (radius_m / resolution)**2 * (1 - 1e-9)
+DOCUMENTED_TIE_TOLERANCE = 1e-9
+
+
 def brute_force_inflation(blocked: np.ndarray, radius_m: float, res: float) -> np.ndarray:
     """Every cell with some blocked cell centre closer than the radius (the documented rule), pair by pair."""
-    limit = (radius_m / res) ** 2 * (1 - TIE_TOLERANCE)
+    limit = (radius_m / res) ** 2 * (1 - DOCUMENTED_TIE_TOLERANCE)
     out = blocked.copy()
     obstacles = np.argwhere(blocked)
     for r in range(blocked.shape[0]):
@@ -260,18 +265,24 @@ def test_start_escape_refuses_a_start_on_a_wall_or_too_far():
     assert route.status is gridnav.PlanStatus.START_BLOCKED and "start_escape_m" in route.reason
 
 
+def reachable_from(blocked: np.ndarray, start) -> np.ndarray:
+    """The free cells joined to ``start`` by 4-connected free cells: with 8 neighbours and no corner
+    cutting (plan_world's defaults) a diagonal step needs both side cells free, so it adds no
+    reachable cell. scipy's labelling, not a planner."""
+    labels, _ = label(~blocked)  # the default structure: 4-connectivity
+    return labels == labels[start]
+
+
 def brute_force_goal(grid: gridnav.Grid, start, goal_xy, tolerance):
-    """The first free cell by (distance, row, col) within the tolerance that the planner can reach."""
+    """The first free cell by (distance, row, col) within the tolerance that is reachable from the start."""
+    reachable = reachable_from(grid.blocked, start)
     candidates = []
-    for r, c in np.argwhere(~grid.blocked):
+    for r, c in np.argwhere(reachable):
         x, y = grid.cell_to_world(int(r), int(c))
         d = math.hypot(x - goal_xy[0], y - goal_xy[1])
         if d <= tolerance:
             candidates.append((d, int(r), int(c)))
-    for _, r, c in sorted(candidates):
-        if gridnav.plan(grid, start, (r, c), backend="python"):
-            return (r, c)
-    return None
+    return min(candidates)[1:] if candidates else None
 
 
 @settings(max_examples=40)
@@ -284,7 +295,7 @@ def test_goal_tolerance_picks_the_nearest_reachable_free_cell(seed, tolerance, d
     goal_xy = tuple(rng.uniform(0.0, 0.9, size=2))
     route = gridnav.plan_world(grid, grid.cell_to_world(0, 0), goal_xy, robot_radius_m=0.0, goal_tolerance_m=tolerance)
     goal_cell = grid.world_to_cell(*goal_xy)
-    if gridnav.plan(grid, (0, 0), goal_cell):
+    if not blocked[goal_cell] and reachable_from(blocked, (0, 0))[goal_cell]:
         assert route and tuple(route.goal_cell) == goal_cell and not route.goal_adjusted
         return
     expected = brute_force_goal(grid, (0, 0), goal_xy, tolerance)

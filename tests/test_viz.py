@@ -16,6 +16,7 @@ from matplotlib.colors import to_rgb  # noqa: E402
 
 import gridnav  # noqa: E402
 from gridnav.viz import COLORS, animate_search, plot_plan, plot_values, save_figure  # noqa: E402
+from oracle import distances_from  # noqa: E402
 
 
 @pytest.fixture
@@ -64,12 +65,25 @@ def test_plot_values_writes_f_g_h_in_paper_units(traced):
     grid, result = traced
     ax = plot_values(grid, result)
     assert isinstance(ax, Axes)
-    texts = [t.get_text() for t in ax.texts]
-    assert len(texts) == 3 * result.visited
-    numbers = np.array([int(t) for t in texts]).reshape(-1, 3)
-    assert np.array_equal(numbers[:, 0], numbers[:, 1] + numbers[:, 2])  # F = G + H
-    assert (numbers % 10 == 0).all()  # side 10, four neighbours
-    assert [0, 40, 40] in numbers[:, [1, 2, 0]][:, [0, 1, 2]].tolist() or [40, 0, 40] in numbers.tolist()
+    assert len(ax.texts) == 3 * result.visited
+    # Each reached cell shows F above its centre, G below left, H below right (the paper's Fig. 2).
+    values = {}
+    for t in ax.texts:
+        x, y = t.get_position()
+        cell = (round(y), round(x))
+        slot = "F" if y < cell[0] else ("G" if x < cell[1] else "H")
+        values.setdefault(cell, {})[slot] = int(t.get_text())
+    assert set(values) == {tuple(c) for c in np.argwhere(result.trace.reached)}
+    goal = (2, 5)
+    distance = distances_from(grid.blocked, (2, 1), 4, "never")
+    for (r, c), v in values.items():
+        assert set(v) == {"F", "G", "H"} and v["F"] == v["G"] + v["H"], (r, c)
+        assert v["H"] == 10 * (abs(r - goal[0]) + abs(c - goal[1])), (r, c)  # Manhattan, side 10
+        assert v["G"] >= 10 * distance[r, c], (r, c)
+    for r, c in result.trace.order.tolist():  # a closed cell holds its shortest distance (consistent h)
+        assert values[(r, c)]["G"] == 10 * distance[r, c], (r, c)
+    assert values[(2, 1)] == {"F": 40, "G": 0, "H": 40}  # the start
+    assert values[goal] == {"F": 80, "G": 80, "H": 0}  # round the wall: 8 steps
     matplotlib.pyplot.close(ax.figure)
 
 
@@ -103,9 +117,15 @@ def test_animate_search_writes_a_gif_of_the_expansion_order(traced, tmp_path):
 
 
 def test_animate_search_caps_the_number_of_frames(tmp_path):
+    from PIL import Image
+
     grid = gridnav.Grid(np.zeros((30, 30), dtype=bool))
     result = gridnav.plan(grid, (0, 0), (29, 29), neighborhood=4, heuristic="octile", trace=True)
-    assert animate_search(grid, result, tmp_path / "a.gif", max_frames=20) <= 20
+    assert result.expanded > 100  # far more expansions than frames
+    frames = animate_search(grid, result, tmp_path / "a.gif", max_frames=20)
+    assert 10 < frames <= 20  # capped, several expansions per frame, not collapsed to a few
+    with Image.open(tmp_path / "a.gif") as gif:
+        assert gif.n_frames == frames
 
 
 def test_save_figure_writes_png(traced, tmp_path):
