@@ -22,13 +22,23 @@ def shared_data_dir() -> Path:
     return Path(env) if env else ROOT.parent / "shared" / "data"
 
 
+def data_required() -> bool:
+    """``GRIDNAV_REQUIRE_DATA=1`` (set by ``.ci/run``): absent oracle data fails the tests instead of skipping them."""
+    return os.environ.get("GRIDNAV_REQUIRE_DATA", "0") not in ("", "0")
+
+
 def require_shared_data(*parts: str) -> Path:
-    """The path of a file or folder under the shared data, or skip the test saying why."""
+    """The path of a file or folder under the shared data, or skip the test saying why.
+
+    With ``GRIDNAV_REQUIRE_DATA=1`` a missing path fails the test: CI must not pass by skipping
+    every oracle test.
+    """
     path = shared_data_dir().joinpath(*parts)
     if not path.exists():
-        pytest.skip(
-            f"oracle data {path} is absent; set GRIDNAV_DATA to the folder holding movingai/ and ros/"
-        )
+        reason = f"oracle data {path} is absent; set GRIDNAV_DATA to the folder holding movingai/ and ros/"
+        if data_required():
+            pytest.fail(reason + " (GRIDNAV_REQUIRE_DATA is set)", pytrace=False)
+        pytest.skip(reason)
     return path
 
 

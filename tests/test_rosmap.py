@@ -89,6 +89,41 @@ def test_trinary_thresholds_are_strict_and_negate_flips(tmp_path):
     assert occupancy(negated).tolist() == [[-1, -1, 100, 100, 0, 100]]
 
 
+def _yaml_with(folder: Path, lines: dict[str, str]) -> Path:
+    """A map yaml written line by line (so the test controls quoting), over one image of six greys."""
+    folder.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.array([[89, 90, 205, 206, 0, 255]], dtype=np.uint8)).save(folder / "m.png")
+    keys = {"image": "m.png", "resolution": "0.05", "origin": "[0.0, 0.0, 0.0]", "negate": "0",
+            "occupied_thresh": "0.65", "free_thresh": "0.196", **lines}
+    path = folder / "m.yaml"
+    path.write_text("".join(f"{key}: {value}\n" for key, value in keys.items()))
+    return path
+
+
+def test_numbers_written_as_quoted_strings_are_read_as_numbers(tmp_path):
+    plain = gridnav.load_map(_yaml_with(tmp_path / "plain", {"origin": "[-1.5, 2, 0]", "frame": "map  # ignored"}))
+    quoted = gridnav.load_map(_yaml_with(tmp_path / "quoted", {
+        "resolution": '"0.05"', "origin": "['-1.5', \"2\", '0']", "occupied_thresh": "'0.65'",
+        "free_thresh": '"0.196"', "negate": '"0"'}))
+    assert (quoted.resolution, quoted.origin) == (plain.resolution, plain.origin) == (0.05, (-1.5, 2.0))
+    np.testing.assert_array_equal(quoted.blocked, plain.blocked)
+    np.testing.assert_array_equal(quoted.unknown, plain.unknown)
+    assert plain.unknown.tolist() == [[False, True, True, False, False, False]]  # the thresholds were read
+    # PyYAML reads an exponent without a dot (1e-3) as a string; yaml-cpp, and gridnav, as a number
+    assert gridnav.load_map(_yaml_with(tmp_path / "exponent", {"resolution": "1e-3"})).resolution == 0.001
+    bad = _yaml_with(tmp_path / "word", {"resolution": '"fine"'})
+    with pytest.raises(gridnav.MapFormatError, match="resolution"):
+        gridnav.load_map(bad)
+
+
+@pytest.mark.parametrize("written, negated", [("true", True), ("false", False), ("1", True), ("0", False),
+                                              ("'1'", True), ("'0'", False)])
+def test_negate_as_a_boolean_or_zero_one(tmp_path, written, negated):
+    values = occupancy(_yaml_with(tmp_path, {"negate": written}))
+    # as in test_trinary_thresholds_are_strict_and_negate_flips
+    assert values.tolist() == ([[-1, -1, 100, 100, 0, 100]] if negated else [[100, -1, -1, 0, 100, 0]])
+
+
 def test_scale_mode_interpolates_and_alpha_below_255_is_unknown(tmp_path):
     grey = np.array([[150, 150, 255, 0]], dtype=np.uint8)
     alpha = np.array([[255, 254, 255, 255]], dtype=np.uint8)
