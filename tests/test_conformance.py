@@ -316,3 +316,112 @@ def test_the_conformance_checks_catch_a_wrong_algorithm(toy):
                                               {"algorithm": toy.name, "neighborhood": 4, "corner_cutting": "never"}))
     finally:
         NaiveUniformCost.search = original
+
+
+# ------------------------------------------------ the checks catch a deliberate bug in every algorithm
+def _detour(outcome, grid):
+    """Step forward and back at the start: a legal path, but two moves longer and costlier."""
+    path = outcome.path
+    back = np.array([path[1], path[0]])
+    first_step = (math.sqrt(2.0) if np.all(path[1] != path[0]) else 1.0)
+    outcome.cost += first_step * ((1.0 if grid.cost is None else grid.cost[tuple(path[1])])
+                                  + (1.0 if grid.cost is None else grid.cost[tuple(path[0])]))
+    outcome.path = np.concatenate([path[:1], back, path[1:]])
+    outcome.length = None
+    return outcome
+
+
+def _skip_a_cell(outcome, grid):
+    outcome.path = np.delete(outcome.path, 1, axis=0)  # a jump of two cells: an illegal move
+    outcome.length = None
+    return outcome
+
+
+def _cost_off(outcome, grid):
+    outcome.cost += 0.5  # the reported cost is not the path's
+    return outcome
+
+
+def _no_path(outcome, grid):
+    return Outcome(PlanStatus.NO_PATH, expanded=outcome.expanded, visited=outcome.visited)  # a path exists
+
+
+def _nothing_visited(outcome, grid):
+    outcome.visited = 0  # the start is always visited
+    return outcome
+
+
+DELIBERATE_BUGS = {"detour": _detour, "skip_a_cell": _skip_a_cell, "cost_off": _cost_off, "no_path": _no_path,
+                   "nothing_visited": _nothing_visited}
+
+
+def bugs_the_spec_must_catch(spec: AlgorithmSpec) -> list[str]:
+    """Every spec's checks catch a wrong cost, status or count; a cell path also a skipped cell; and an
+    algorithm that promises a bound or a step count also a legal but longer detour."""
+    bugs = ["cost_off", "no_path", "nothing_visited"]
+    if spec.path_kind == "cells":
+        bugs.append("skip_a_cell")
+    options = gridnav.PlanOptions(algorithm=spec.name, neighborhood=spec.neighborhoods[-1],
+                                  corner_cutting=spec.corner_rules[0])
+    if spec.path_kind == "cells" and (spec.cost_bound(options) is not None or spec.optimality == "fewest_steps"):
+        bugs.append("detour")
+    return bugs
+
+
+def deliberate_bug_cases():
+    return [(name, backend, bug) for name, backend in cases() for bug in bugs_the_spec_must_catch(ALGORITHMS[name])]
+
+
+@pytest.mark.parametrize("name, backend, bug", deliberate_bug_cases())
+def test_the_conformance_checks_catch_a_deliberate_bug_in_each_algorithm(name, backend, bug, monkeypatch):
+    """The implementation that runs is wrapped to return a wrong outcome; check_conformance must fail.
+
+    Without the bug the same problem passes, so the failure is the bug's, not the problem's.
+    """
+    spec = ALGORITHMS[name]
+    cls = spec.implementation("kernel" if backend == "numba" else "reference")
+    blocked = np.zeros((4, 4), dtype=bool)
+    problem = (blocked, None, (0, 0), (3, 3), {"algorithm": name, "neighborhood": spec.neighborhoods[-1],
+                                               "corner_cutting": spec.corner_rules[0]})
+    check_conformance(spec, backend, problem)  # the honest implementation passes
+    honest = cls.search
+    grid = gridnav.Grid(blocked)
+
+    def buggy(self, start, goal, trace=False):
+        return DELIBERATE_BUGS[bug](honest(self, start, goal, trace), grid)
+
+    monkeypatch.setattr(cls, "search", buggy)
+    with pytest.raises(AssertionError):
+        check_conformance(spec, backend, problem)
+
+
+def test_every_registered_algorithm_has_deliberate_bugs_its_checks_catch():
+    for name, spec in ALGORITHMS.items():
+        assert len(bugs_the_spec_must_catch(spec)) >= 3, name
+    assert {name for name, _, _ in deliberate_bug_cases()} == set(ALGORITHMS)
+
+
+@pytest.mark.kernel
+@pytest.mark.parametrize("name", [n for n, s in ALGORITHMS.items() if s.kernel is not None])
+def test_the_kernel_check_catches_a_kernel_that_differs_from_its_reference(name, monkeypatch):
+    """A kernel that reports one expansion fewer still keeps every promise; only the comparison with
+    its reference can tell, and it does."""
+    if not numba_available():
+        pytest.skip("numba cannot be imported here")
+    spec = ALGORITHMS[name]
+    cls = spec.implementation("kernel")
+    blocked = np.zeros((5, 5), dtype=bool)
+    problem = (blocked, None, (0, 0), (4, 4), {"algorithm": name, "neighborhood": spec.neighborhoods[-1],
+                                               "corner_cutting": spec.corner_rules[0]})
+    check_kernel_matches_reference(problem)
+    honest = cls.search
+
+    def buggy(self, start, goal, trace=False):
+        outcome = honest(self, start, goal, trace)
+        outcome.expanded -= 1
+        return outcome
+
+    monkeypatch.setattr(cls, "search", buggy)
+    check_conformance(spec, "numba", problem)  # still within its promises ...
+    with pytest.raises(AssertionError):
+        check_kernel_matches_reference(problem)  # ... but not its reference's result
