@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench
+.PHONY: demo test test-fast venv clean bench mutate
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -28,6 +28,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+
+# Mutation testing of the core modules (mutate extra; cosmic-ray, kernels interpreted); run by hand,
+# not in CI; results in mutation/results/.
+mutate: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[mutate]'
+	$(BIN)/python mutation/mutate.py
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
