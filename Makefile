@@ -30,10 +30,10 @@ bench: $(STAMP)
 	$(BIN)/python bench/fields.py
 
 # Mutation testing of the core modules (mutate extra; cosmic-ray, kernels interpreted); run by hand,
-# not in CI; results in mutation/results/.
+# not in CI; results in mutation/results/. MUTATE_ARGS="--sample 0.25" runs a seeded quarter.
 mutate: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[mutate]'
-	$(BIN)/python mutation/mutate.py
+	$(BIN)/python mutation/mutate.py $(MUTATE_ARGS)
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"

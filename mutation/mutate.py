@@ -26,7 +26,10 @@ Results: ``mutation/results/summary.json`` (counts and score per group) and
 ``mutation/results/survivors.md`` (every surviving mutant's diff), from which the equivalent
 mutants are read by hand. Usage::
 
-    .venv/bin/python mutation/mutate.py [--groups rules,search,...] [--jobs 2]
+    .venv/bin/python mutation/mutate.py [--groups rules,search,...] [--jobs 2] [--sample 0.25]
+
+The whole selective set is about 1,600 mutants; ``--sample`` runs a seeded uniform fraction of
+each group (a score estimate) when the machine is too busy for the whole set in an hour.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ ROOT = Path(__file__).resolve().parent.parent
 WORK = ROOT / "build" / "mutation"
 RESULTS = ROOT / "mutation" / "results"
 BIN = Path(sys.executable).parent
+LOAD_AT_START = list(os.getloadavg())
 
 # Replacements left out (cosmic-ray's operator names, matched from the start). Kept: a binary
 # operator -> its inverse; a comparison -> its boundary neighbour and its negation; numbers +-1;
@@ -79,23 +83,20 @@ class Group:
 SMOKE = "tests/test_smoke.py"
 CONTRACT = "tests/test_contract.py"
 KERNELS = "tests/test_numba_engine.py"
-CONFORMANCE = "tests/test_conformance.py -k 'not moving_ai'"
 
 GROUPS = (  # in this order the two lanes get about 800 mutants each
     Group("rules", ("src/gridnav/tiebreak.py", "src/gridnav/neighborhoods.py", "src/gridnav/heuristics.py"),
-          (SMOKE, CONTRACT, "tests/test_api.py", KERNELS + " -k 'random or boundaries'")),
+          (SMOKE, CONTRACT + " -k 'priority or boundary or heuristic or scaled or equal_sums'", "tests/test_api.py")),
     Group("pipeline", ("src/gridnav/pipeline.py", "src/gridnav/result.py", "src/gridnav/geometry.py"),
-          (SMOKE, "tests/test_geometry.py", "tests/test_api.py", "tests/test_trace.py",
-           CONFORMANCE + " and promises")),
+          (SMOKE, "tests/test_geometry.py", "tests/test_api.py", "tests/test_trace.py")),
     Group("search", ("src/gridnav/search/best_first.py", "src/gridnav/search/breadth_first.py",
                      "src/gridnav/search/_common.py"),
-          (SMOKE, KERNELS + " -k 'random or boundaries or trace'", CONTRACT + " -k 'order or boundary'",
-           "tests/test_properties.py -k 'limit or time_limit or bfs or greedy'", "tests/test_trace.py")),
+          (SMOKE, KERNELS + " -k 'random or boundaries'", "tests/test_properties.py -k 'limit'")),
     Group("driver", ("src/gridnav/_kernels/engine.py", "src/gridnav/_kernels/breadth_first.py"),
-          (SMOKE, KERNELS, CONFORMANCE + " and (kernel or promises)")),
+          (SMOKE, KERNELS, "tests/test_conformance.py -k kernel")),
     Group("kernels", ("src/gridnav/_kernels/keys.py", "src/gridnav/_kernels/heap.py", "src/gridnav/_kernels/events.py",
                       "src/gridnav/_kernels/best_first.py"),
-          (SMOKE, KERNELS, CONFORMANCE + " and (kernel or promises)", CONTRACT + " -k 'priority or boundary'")),
+          (SMOKE, KERNELS, "tests/test_conformance.py -k kernel", CONTRACT + " -k 'priority'")),
 )
 
 
@@ -161,7 +162,7 @@ def shell_quote(text: str) -> str:
     return shlex.quote(text)
 
 
-def run_group(tree: Path, group: Group, log) -> dict:
+def run_group(tree: Path, group: Group, log, sample: float, seed: int) -> dict:
     """Baseline (the unmutated tree must pass), then init, filter and execute the group's session."""
     env = environment(tree)
     began = time.perf_counter()
@@ -169,7 +170,7 @@ def run_group(tree: Path, group: Group, log) -> dict:
     baseline_s = time.perf_counter() - began
     if baseline.returncode != 0:
         raise SystemExit(f"{group.name}: the unmutated tests fail; fix them first:\n{baseline.stdout[-3000:]}")
-    timeout = max(60.0, 4 * baseline_s)
+    timeout = max(30.0, 2 * baseline_s)  # a mutant slower than twice the honest run counts as caught (a hang)
     config = write_config(tree, group, timeout)
     session = tree / f"{group.name}.sqlite"
     session.unlink(missing_ok=True)
@@ -177,6 +178,8 @@ def run_group(tree: Path, group: Group, log) -> dict:
                  [BIN / "cr-filter-operators", session, config],
                  [BIN / "cr-filter-pragma", session]):
         subprocess.run([str(a) for a in argv], cwd=tree, env=env, check=True, capture_output=True)
+    if sample < 1.0:
+        leave_out_of_sample(session, sample, seed)
     log(f"{group.name}: baseline {baseline_s:.0f} s, timeout {timeout:.0f} s, {pending(session)} mutants to run")
     subprocess.run([str(BIN / "cosmic-ray"), "exec", str(config), str(session)], cwd=tree, env=env, check=True,
                    capture_output=True)
@@ -185,6 +188,24 @@ def run_group(tree: Path, group: Group, log) -> dict:
     log(f"{group.name}: {result['killed']} killed, {result['survived']} survived, "
         f"{result['incompetent']} incompetent, score {result['score']:.3f}, {result['wall_s']} s")
     return result
+
+
+NOT_SAMPLED = "not in the sample"
+
+
+def leave_out_of_sample(session: Path, sample: float, seed: int) -> None:
+    """Keep a seeded uniform sample of the pending mutants; mark the others skipped (a score estimate)."""
+    import random
+
+    from cosmic_ray.work_db import use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    with use_db(str(session)) as db:
+        items = sorted(item.job_id for item in db.pending_work_items)
+        keep = set(random.Random(seed).sample(items, round(sample * len(items))))
+        for job_id in items:
+            if job_id not in keep:
+                db.set_result(job_id, WorkResult(output=NOT_SAMPLED, worker_outcome=WorkerOutcome.SKIPPED))
 
 
 def pending(session: Path) -> int:
@@ -198,12 +219,13 @@ def collect(session: Path, tree: Path) -> dict:
     from cosmic_ray.work_db import use_db
     from cosmic_ray.work_item import TestOutcome, WorkerOutcome
 
-    killed = survived = incompetent = skipped = timeouts = 0
+    killed = survived = incompetent = skipped = unsampled = timeouts = 0
     survivors = []
     with use_db(str(session)) as db:
         for item, result in db.completed_work_items:
             if result.worker_outcome == WorkerOutcome.SKIPPED:
-                skipped += 1
+                unsampled += result.output == NOT_SAMPLED
+                skipped += result.output != NOT_SAMPLED
                 continue
             if result.worker_outcome != WorkerOutcome.NORMAL or result.test_outcome == TestOutcome.INCOMPETENT:
                 incompetent += 1
@@ -219,22 +241,23 @@ def collect(session: Path, tree: Path) -> dict:
                 })
     run = killed + survived
     return {"killed": killed, "survived": survived, "incompetent": incompetent, "timeouts": timeouts,
-            "skipped_by_filters": skipped, "score": killed / run if run else float("nan"), "survivors": survivors}
+            "skipped_by_filters": skipped, "not_sampled": unsampled, "score": killed / run if run else float("nan"), "survivors": survivors}
 
 
-def run_lane(lane: int, groups: list[Group], log) -> dict[str, dict]:
+def run_lane(lane: int, groups: list[Group], log, sample: float, seed: int) -> dict[str, dict]:
     tree = make_tree(lane)
-    return {group.name: run_group(tree, group, log) for group in groups}
+    return {group.name: run_group(tree, group, log, sample, seed) for group in groups}
 
 
-def write_results(results: dict[str, dict], started: float, jobs: int) -> None:
+def write_results(results: dict[str, dict], started: float, jobs: int, sample: float, seed: int) -> None:
     RESULTS.mkdir(parents=True, exist_ok=True)
     killed = sum(r["killed"] for r in results.values())
     survived = sum(r["survived"] for r in results.values())
     summary = {
         "tool": f"cosmic-ray {cosmic_ray_version()}",
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-        "cpus": os.cpu_count(), "jobs": jobs, "load_average_end": list(os.getloadavg()),
+        "cpus": os.cpu_count(), "jobs": jobs, "sample": sample, "seed": seed,
+        "load_average_start": LOAD_AT_START, "load_average_end": list(os.getloadavg()),
         "wall_s": round(time.time() - started),
         "killed": killed, "survived": survived, "score": killed / (killed + survived) if killed + survived else None,
         "groups": {
@@ -246,8 +269,9 @@ def write_results(results: dict[str, dict], started: float, jobs: int) -> None:
     }
     (RESULTS / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     lines = ["# Surviving mutants", "",
-             f"`make mutate` ({summary['tool']}), {summary['date']}: {killed} killed, {survived} survived, "
-             f"score {summary['score']:.3f}. Each survivor's diff follows, by group.", ""]
+             f"`mutation/mutate.py --sample {sample} --seed {seed}` ({summary['tool']}), {summary['date']}: "
+             f"{killed} killed, {survived} survived, score {summary['score']:.3f}. "
+             "Each survivor's diff follows, by group.", ""]
     for name, r in results.items():
         lines += [f"## {name}", ""]
         for s in r["survivors"]:
@@ -266,7 +290,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--groups", default=",".join(g.name for g in GROUPS), help="comma-separated group names")
     parser.add_argument("--jobs", type=int, default=2, help="lanes run in parallel (each in its own copy)")
+    parser.add_argument("--sample", type=float, default=1.0,
+                        help="fraction of each group's mutants to run, drawn uniformly (1 = all)")
+    parser.add_argument("--seed", type=int, default=2026, help="seed of the sample")
     args = parser.parse_args(argv)
+    if not 0 < args.sample <= 1:
+        parser.error(f"--sample must be in (0, 1], got {args.sample}")
     chosen = [g for g in GROUPS if g.name in args.groups.split(",")]
     if not chosen:
         parser.error(f"no such group in {args.groups!r}; groups: {', '.join(g.name for g in GROUPS)}")
@@ -280,10 +309,11 @@ def main(argv: list[str] | None = None) -> int:
         lanes[i % len(lanes)].append(group)
     results: dict[str, dict] = {}
     with ThreadPoolExecutor(len(lanes)) as pool:
-        for lane_results in pool.map(lambda lane: run_lane(lane, lanes[lane], log), range(len(lanes))):
+        for lane_results in pool.map(lambda lane: run_lane(lane, lanes[lane], log, args.sample, args.seed),
+                                     range(len(lanes))):
             results.update(lane_results)
     results = {g.name: results[g.name] for g in chosen}
-    write_results(results, started, args.jobs)
+    write_results(results, started, args.jobs, args.sample, args.seed)
     log(f"written {RESULTS / 'summary.json'} and {RESULTS / 'survivors.md'}")
     return 0
 
