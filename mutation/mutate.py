@@ -258,7 +258,8 @@ def write_results(results: dict[str, dict], started: float, jobs: int, sample: f
         "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "cpus": os.cpu_count(), "jobs": jobs, "sample": sample, "seed": seed,
         "load_average_start": LOAD_AT_START, "load_average_end": list(os.getloadavg()),
-        "wall_s": round(time.time() - started),
+        "wall_s": round(time.time() - started) if started else None,
+        "pending": sum(r.get("pending", 0) for r in results.values()),
         "killed": killed, "survived": survived, "score": killed / (killed + survived) if killed + survived else None,
         "groups": {
             name: {k: v for k, v in r.items() if k != "survivors"} | {"modules": list(next(
@@ -293,6 +294,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sample", type=float, default=1.0,
                         help="fraction of each group's mutants to run, drawn uniformly (1 = all)")
     parser.add_argument("--seed", type=int, default=2026, help="seed of the sample")
+    parser.add_argument("--report-only", action="store_true",
+                        help="write the results from the sessions under build/mutation as they stand "
+                             "(after an interrupted run: the mutants not yet run are counted as pending)")
     args = parser.parse_args(argv)
     if not 0 < args.sample <= 1:
         parser.error(f"--sample must be in (0, 1], got {args.sample}")
@@ -300,6 +304,16 @@ def main(argv: list[str] | None = None) -> int:
     if not chosen:
         parser.error(f"no such group in {args.groups!r}; groups: {', '.join(g.name for g in GROUPS)}")
     started = time.time()
+    if args.report_only:
+        results = {}
+        for group in chosen:
+            sessions = sorted(WORK.glob(f"lane-*/{group.name}.sqlite"))
+            if sessions:
+                results[group.name] = collect(sessions[0], sessions[0].parent)
+                results[group.name]["pending"] = pending(sessions[0])
+        write_results(results, 0.0, args.jobs, args.sample, args.seed)
+        print(f"written {RESULTS / 'summary.json'} and {RESULTS / 'survivors.md'} from {len(results)} sessions")
+        return 0
 
     def log(text: str) -> None:
         print(f"[{time.time() - started:6.0f} s] {text}", flush=True)
