@@ -71,9 +71,9 @@ def test_line_of_sight_of_one_step_is_the_legality_of_the_move(rows, cols, seed,
 
 
 def _visible(blocked, a, b, rule):
-    """Independent: every open square the segment meets is free; corner points obey the rule."""
+    """Independent: every open square the segment meets is on the map and free; corner points obey the rule."""
     rows, cols = blocked.shape
-    if blocked[a]:
+    if not (0 <= a[0] < rows and 0 <= a[1] < cols) or blocked[a]:
         return False
     inside = segment_cells_exact(a, b)
     for r, c in inside:
@@ -98,9 +98,10 @@ def _visible(blocked, a, b, rule):
 def test_line_of_sight_agrees_with_exact_rational_geometry(rows, cols, seed, rule, density):
     rng = np.random.default_rng(seed)
     blocked = rng.random((rows, cols)) < density
-    for _ in range(12):
-        a = (int(rng.integers(rows)), int(rng.integers(cols)))
-        b = (int(rng.integers(rows)), int(rng.integers(cols)))
+    for i in range(12):
+        off = 1 if i % 4 == 3 else 0  # now and then an end just off the map: never in sight
+        a = (int(rng.integers(-off, rows + off)), int(rng.integers(-off, cols + off)))
+        b = (int(rng.integers(-off, rows + off)), int(rng.integers(-off, cols + off)))
         assert line_of_sight(blocked, a, b, rule) == _visible(blocked, a, b, rule), (a, b)
         assert line_of_sight(blocked, a, b, rule) == line_of_sight(blocked, b, a, rule)  # symmetric
 
@@ -121,9 +122,10 @@ def _touches(a, b, r, c):
 
 
 @settings(max_examples=300)
-@given(st.tuples(*[st.integers(-2, 26).map(lambda v: v / 4) for _ in range(4)]))
-def test_segment_cells_are_exactly_the_touched_closed_squares(coords):
+@given(st.tuples(*[st.integers(-6, 34).map(lambda v: v / 4) for _ in range(4)]), st.integers(1, 7), st.integers(1, 7))
+def test_segment_cells_are_exactly_the_touched_closed_squares(coords, rows, cols):
+    """On grids of any shape (not only square: rows and columns are clipped apart), ends off the grid too."""
     a, b = coords[:2], coords[2:]
-    got = {tuple(c) for c in segment_cells(a, b, (6, 6)).tolist()}
-    expected = {(r, c) for r in range(6) for c in range(6) if _touches(a, b, r, c)}
+    got = {tuple(c) for c in segment_cells(a, b, (rows, cols)).tolist()}
+    expected = {(r, c) for r in range(rows) for c in range(cols) if _touches(a, b, r, c)}
     assert got == expected
