@@ -288,12 +288,15 @@ def cosmic_ray_version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    global WORK
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--groups", default=",".join(g.name for g in GROUPS), help="comma-separated group names")
     parser.add_argument("--jobs", type=int, default=2, help="lanes run in parallel (each in its own copy)")
     parser.add_argument("--sample", type=float, default=1.0,
                         help="fraction of each group's mutants to run, drawn uniformly (1 = all)")
     parser.add_argument("--seed", type=int, default=2026, help="seed of the sample")
+    parser.add_argument("--work", type=Path, default=None,
+                        help=f"folder of the copies and sessions (default {WORK.relative_to(ROOT)})")
     parser.add_argument("--report-only", action="store_true",
                         help="write the results from the sessions under build/mutation as they stand "
                              "(after an interrupted run: the mutants not yet run are counted as pending)")
@@ -304,10 +307,13 @@ def main(argv: list[str] | None = None) -> int:
     if not chosen:
         parser.error(f"no such group in {args.groups!r}; groups: {', '.join(g.name for g in GROUPS)}")
     started = time.time()
+    if args.work is not None:
+        WORK = args.work.resolve()
     if args.report_only:
         results = {}
         for group in chosen:
-            sessions = sorted(WORK.glob(f"lane-*/{group.name}.sqlite"))
+            # the session of the group that ran furthest (a group may have been started again elsewhere)
+            sessions = sorted(WORK.glob(f"*lane-*/{group.name}.sqlite"), key=lambda path: pending(path))
             if sessions:
                 results[group.name] = collect(sessions[0], sessions[0].parent)
                 results[group.name]["pending"] = pending(sessions[0])
