@@ -271,8 +271,11 @@ def write_results(results: dict[str, dict], started: float, jobs: int, sample: f
     (RESULTS / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     lines = ["# Surviving mutants", "",
              f"`mutation/mutate.py --sample {sample} --seed {seed}` ({summary['tool']}), {summary['date']}: "
-             f"{killed} killed, {survived} survived, score {summary['score']:.3f}. "
-             "Each survivor's diff follows, by group.", ""]
+             f"{killed} killed, {survived} survived, score {summary['score']:.3f}"
+             + (f", {summary['pending']} mutants of the sample not run (an interrupted run)" if summary["pending"] else "")
+             + (f"; groups not run: {', '.join(missing)}" if (missing := [g.name for g in GROUPS if g.name not in results])
+                else "")
+             + ". Each survivor's diff follows, by group.", ""]
     for name, r in results.items():
         lines += [f"## {name}", ""]
         for s in r["survivors"]:
