@@ -11,7 +11,7 @@ import gridnav
 from gridnav import Planner, load_map, load_scenarios
 from gridnav.backends import numba_available
 
-from conftest import require_shared_data
+from conftest import published_tolerance, require_shared_data
 from oracle import check_path, distances_from
 from test_numba_movingai import EXPECTED_SCENARIOS, _check_moves
 
@@ -29,7 +29,7 @@ def test_bidirectional_astar_meets_every_published_optimal_length():
             result = planner.plan(s.start, s.goal)
             where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
             assert result.found, where
-            assert abs(result.length - s.optimal_length) <= s.length_tolerance, (where, result.length, s.optimal_length)
+            assert abs(result.length - s.optimal_length) <= published_tolerance(s), (where, result.length, s.optimal_length)
             _check_moves(grid, result.path)
             checked += 1
     assert checked == EXPECTED_SCENARIOS
