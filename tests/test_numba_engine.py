@@ -44,6 +44,28 @@ def walked_cost(path, cost):
     return total
 
 
+def _step_cost(a, b, cost):
+    return (ROOT2 if a[0] != b[0] and a[1] != b[1] else 1.0) * (1.0 if cost is None else float(cost[b[0], b[1]]))
+
+
+def joined_costs(path, cost):
+    """The costs a search from both ends can report for ``path``: for some meeting cell ``path[k]``, the
+    forward g (summed start -> meeting cell, in path order) plus the backward g (summed goal -> meeting
+    cell, in reverse order; a reversed move costs what the move into its cell costs)."""
+    cells = path.tolist()
+    forward = [0.0]
+    for a, b in zip(cells[:-1], cells[1:]):
+        forward.append(forward[-1] + _step_cost(a, b, cost))
+    backward = [0.0]
+    for a, b in zip(cells[-2::-1], cells[:0:-1]):
+        backward.append(backward[-1] + _step_cost(a, b, cost))
+    backward.reverse()
+    return {f + b for f, b in zip(forward, backward)}
+
+
+TWO_FRONTS = ("bidirectional_astar",)  # its cost is mu = g_forward + g_backward at the meeting cell
+
+
 def assert_same(fast, slow, where="", cost=None):
     """Exact agreement: the floats too, not approximately; and the cost is the path's, recomputed."""
     assert fast.backend == "numba" and slow.backend == "python"
@@ -55,7 +77,10 @@ def assert_same(fast, slow, where="", cost=None):
     if slow.found:
         assert fast.cost == slow.cost, where
         assert fast.length == slow.length, where
-        assert fast.cost == walked_cost(fast.path, cost), where
+        if fast.algorithm in TWO_FRONTS:
+            assert fast.cost in joined_costs(fast.path, cost), where
+        else:
+            assert fast.cost == walked_cost(fast.path, cost), where
     else:
         assert np.isnan(fast.cost) and np.isnan(fast.length)
     assert (fast.trace is None) == (slow.trace is None), where
