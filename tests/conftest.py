@@ -11,6 +11,8 @@ from hypothesis import HealthCheck, settings
 settings.register_profile(
     "default", deadline=None, suppress_health_check=[HealthCheck.too_slow], print_blob=True
 )
+# make mutate: the same examples for every mutant, and no example database written into the copy
+settings.register_profile("mutation", parent=settings.get_profile("default"), derandomize=True, database=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -22,14 +24,43 @@ def shared_data_dir() -> Path:
     return Path(env) if env else ROOT.parent / "shared" / "data"
 
 
+def data_required() -> bool:
+    """``GRIDNAV_REQUIRE_DATA=1`` (set by ``.ci/run``): absent oracle data fails the tests instead of skipping them."""
+    return os.environ.get("GRIDNAV_REQUIRE_DATA", "0") not in ("", "0")
+
+
 def require_shared_data(*parts: str) -> Path:
-    """The path of a file or folder under the shared data, or skip the test saying why."""
+    """The path of a file or folder under the shared data, or skip the test saying why.
+
+    With ``GRIDNAV_REQUIRE_DATA=1`` a missing path fails the test: CI must not pass by skipping
+    every oracle test.
+    """
     path = shared_data_dir().joinpath(*parts)
     if not path.exists():
-        pytest.skip(
-            f"oracle data {path} is absent; set GRIDNAV_DATA to the folder holding movingai/ and ros/"
-        )
+        reason = f"oracle data {path} is absent; set GRIDNAV_DATA to the folder holding movingai/ and ros/"
+        if data_required():
+            pytest.fail(reason + " (GRIDNAV_REQUIRE_DATA is set)", pytrace=False)
+        pytest.skip(reason)
     return path
+
+
+def published_tolerance(scenario) -> float:
+    """How far a correct length may lie from a Moving AI scenario's published optimum.
+
+    An optimal length is ``a + b * sqrt(2)`` for integers ``a`` (straight steps) and ``b``
+    (diagonals), an integer only when ``b = 0``; the files print non-integers with at least 6
+    significant digits, which on these maps never rounds one to an integer. So an optimum
+    printed as an integer is exact, up to the float sum of its steps; any other is as precise as
+    its printed digits (:attr:`gridnav.Scenario.length_tolerance`).
+    """
+    if printed_as_integer(scenario):
+        return 1e-9 * max(1.0, scenario.optimal_length)
+    return scenario.length_tolerance
+
+
+def printed_as_integer(scenario) -> bool:
+    """Whether the scenario file printed the optimal length without decimals (gridnav reads that as +-0.5)."""
+    return scenario.length_tolerance == 0.5 and scenario.optimal_length == int(scenario.optimal_length)
 
 
 @pytest.fixture
