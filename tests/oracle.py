@@ -155,3 +155,33 @@ def check_polyline(blocked, path, start, goal, corner_cutting, cost=None) -> flo
                     need = {"never": 2, "one": 1, "always": 0}[corner_cutting]
                     assert free >= need, f"segment {a} -> {b} squeezes past a corner at ({pr}, {pc})"
     return total
+
+
+def is_legal_walk(blocked, path, start, goal, neighborhood, corner_cutting) -> bool:
+    """Whether ``path`` is a legal walk from start to goal, checked with array operations.
+
+    The rules of :func:`moves` for long paths on big maps (``check_path`` lists
+    every move of the map first): each step is one of the 4 or 8 king moves onto
+    a free cell of the map, and a diagonal step has both side cells free
+    (``"never"``), at least one (``"one"``) or no condition (``"always"``).
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    path = np.asarray(path)
+    if path.ndim != 2 or path.shape[1] != 2 or len(path) == 0:
+        return False
+    if tuple(path[0]) != tuple(start) or tuple(path[-1]) != tuple(goal):
+        return False
+    rows, cols = blocked.shape
+    r, c = path[:, 0], path[:, 1]
+    if r.min() < 0 or c.min() < 0 or r.max() >= rows or c.max() >= cols or blocked[r, c].any():
+        return False
+    dr, dc = np.diff(r), np.diff(c)
+    if (np.abs(dr) > 1).any() or (np.abs(dc) > 1).any() or ((dr == 0) & (dc == 0)).any():
+        return False
+    diagonal = (dr != 0) & (dc != 0)
+    if neighborhood == 4:
+        return not diagonal.any()
+    r0, c0 = r[:-1][diagonal], c[:-1][diagonal]
+    free_sides = (~blocked[r0 + dr[diagonal], c0]).astype(int) + (~blocked[r0, c0 + dc[diagonal]]).astype(int)
+    need = {"never": 2, "one": 1, "always": 0}[corner_cutting]
+    return bool((free_sides >= need).all())

@@ -12,19 +12,51 @@ falsy :class:`gridnav.PlanResult` whose ``status`` says why.
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Iterable
 from pathlib import Path
 
 __all__ = [
     "GridnavError",
     "InvalidRequestError",
+    "InvalidTypeError",
     "UnknownOptionError",
     "OutOfBoundsError",
     "InvalidGridError",
+    "MapTooLargeError",
     "MapFormatError",
     "MissingDependencyError",
     "GridnavWarning",
+    "shown",
 ]
+
+# Longest rendering of a value in a message: messages built from input stay one short line.
+SHOWN_CHARS = 80
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 3
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = SHOWN_CHARS
+for _name in ("maxtuple", "maxlist", "maxarray", "maxdict", "maxset", "maxfrozenset", "maxdeque"):
+    setattr(_REPR, _name, 4)
+
+
+def shown(value: object) -> str:
+    """``repr(value)`` cut to a short line, whatever the value holds (for messages built from input).
+
+    Big or deeply nested values (a yaml alias bomb, a million-element list) are
+    abbreviated without being rendered in full.
+
+    >>> shown([[1, 2, 3, 4, 5, 6]] * 3)
+    '[[1, 2, 3, 4, ...], [1, 2, 3, 4, ...], [1, 2, 3, 4, ...]]'
+    >>> len(shown("x" * 10**6)) <= 80
+    True
+    """
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # noqa: BLE001 - a broken __repr__ must not hide the real error
+        text = f"<{type(value).__name__} object>"
+    if len(text) > SHOWN_CHARS:
+        text = text[: SHOWN_CHARS - 3] + "..."
+    return text
 
 
 class GridnavError(Exception):
@@ -43,6 +75,10 @@ class InvalidRequestError(GridnavError, ValueError):
     """A request argument has a bad value; the message names it and the fix."""
 
 
+class InvalidTypeError(InvalidRequestError, TypeError):
+    """A request argument has the wrong type (also a :class:`TypeError`, as Python's own would be)."""
+
+
 class UnknownOptionError(InvalidRequestError):
     """An option was given a name gridnav does not know.
 
@@ -56,7 +92,7 @@ class UnknownOptionError(InvalidRequestError):
         self.value = value
         self.valid = tuple(valid)
         choices = ", ".join(str(v) for v in self.valid)
-        super().__init__(f"unknown {option} {value!r}; valid values: {choices}")
+        super().__init__(f"unknown {option} {shown(value)}; valid values: {choices}")
 
 
 class OutOfBoundsError(InvalidRequestError):
@@ -65,6 +101,11 @@ class OutOfBoundsError(InvalidRequestError):
 
 class InvalidGridError(InvalidRequestError):
     """The arrays given to :class:`gridnav.Grid` do not form a valid grid."""
+
+
+class MapTooLargeError(InvalidGridError, MemoryError):
+    """A map, or a planner's workspace for it, needs more memory than this machine has, or more cells
+    than gridnav accepts; the message says how many bytes it would need."""
 
 
 class MapFormatError(GridnavError, ValueError):

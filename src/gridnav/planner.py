@@ -13,11 +13,15 @@
 
 from __future__ import annotations
 
+import os
+import threading
 import warnings
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 from .backends import choose_backend
-from .errors import GridnavWarning, InvalidRequestError
+from .errors import GridnavWarning, InvalidRequestError, InvalidTypeError, shown
 from .grid import Grid
 from .options import DEFAULTS as D
 from .options import PlanOptions
@@ -35,6 +39,12 @@ class Planner:
     algorithm's declared capabilities (:mod:`gridnav.registry`), and the
     engine prepares its per-map state once (the compiled engine reuses its
     workspace across queries). Parameters are those of :func:`plan`.
+
+    A planner may be shared by threads: its map is read-only and every query
+    that runs at the same time as another gets a workspace of its own (kept
+    for later queries), so each answer is the one a lone query would get. The
+    compiled kernels release the GIL while they search, so :meth:`plan_many`
+    (or your own threads) answer queries in parallel.
 
     >>> import numpy as np
     >>> planner = Planner(Grid(np.zeros((10, 10), dtype=bool)), neighborhood=4, heuristic="manhattan")
@@ -56,7 +66,9 @@ class Planner:
         time_limit_s: float | None = D.time_limit_s,
     ):
         if not isinstance(grid, Grid):
-            raise TypeError(f"grid must be a gridnav.Grid, got {type(grid).__name__}; wrap arrays with gridnav.Grid(blocked)")
+            raise InvalidTypeError(
+                f"grid must be a gridnav.Grid, got {type(grid).__name__}; wrap arrays with gridnav.Grid(blocked)"
+            )
         self.grid = grid
         self.options = PlanOptions(
             algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood,
@@ -69,6 +81,7 @@ class Planner:
         self._impl: Search = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
         self._can_trace = spec.kernel_trace if self.backend == "numba" else spec.trace
         self._reference: Search | None = None
+        self._reference_lock = threading.Lock()
 
     def plan(self, start: Any, goal: Any, *, trace: bool = False) -> PlanResult:
         """Plan from ``start`` to ``goal``: ``(row, col)`` cells, or several of them.
@@ -87,9 +100,7 @@ class Planner:
         an engine that cannot trace hands the query to the reference engine,
         which performs the same search, and says so with a warning.
         """
-        impl, backend = self._impl, self.backend
-        if trace and not self._can_trace:
-            impl, backend = self._traceable(), "python"
+        impl, backend = self._engine(trace)
         if _plain_cell(start) and _plain_cell(goal):  # one cell each: the common case, checked cheaply
             s = self.grid.check_cell(start, "start")
             g = self.grid.check_cell(goal, "goal")
@@ -107,19 +118,79 @@ class Planner:
             )
         return run_search_many(impl, self.grid, starts, goals, trace, self.options.algorithm, backend)
 
+    def plan_many(
+        self, pairs: Iterable[tuple[Sequence[int], Sequence[int]]], *, threads: int | None = None, trace: bool = False
+    ) -> list[PlanResult]:
+        """Plan every ``(start, goal)`` pair, in parallel threads; the results come in the order of ``pairs``.
+
+        Each result is the one :meth:`plan` gives for that pair. Every cell is
+        checked before any query runs, so a bad pair raises (naming its index)
+        without planning the others. ``threads`` is the number of threads
+        (``None``: the CPUs this process may use; 1: no extra threads). The
+        compiled engine releases the GIL while it searches, so queries run in
+        parallel; the reference engine (``backend="python"``) runs them one at
+        a time whatever ``threads`` says.
+
+        >>> import numpy as np
+        >>> planner = Planner(Grid(np.zeros((10, 10), dtype=bool)))
+        >>> [r.path_nodes for r in planner.plan_many([((0, 0), (9, 9)), ((0, 0), (0, 4))], threads=2)]
+        [10, 5]
+        """
+        checked = []
+        for i, pair in enumerate(pairs):
+            if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+                raise InvalidRequestError(f"pairs[{i}] must be a (start, goal) pair of cells, got {shown(pair)}")
+            start, goal = pair
+            checked.append((self.grid.check_cell(start, f"pairs[{i}] start"),
+                            self.grid.check_cell(goal, f"pairs[{i}] goal")))
+        workers = _thread_count(threads, len(checked))
+        impl, backend = self._engine(trace)
+        grid, algorithm = self.grid, self.options.algorithm
+        if workers <= 1:
+            return [run_search(impl, grid, s, g, trace, algorithm, backend) for s, g in checked]
+
+        results: list[PlanResult | None] = [None] * len(checked)
+        lock = threading.Lock()
+        indices = iter(range(len(checked)))
+        failed = threading.Event()
+
+        def work() -> None:
+            # Each thread takes the next query until none is left: balanced whatever each costs.
+            while not failed.is_set():
+                with lock:
+                    i = next(indices, None)
+                if i is None:
+                    return
+                try:
+                    s, g = checked[i]
+                    results[i] = run_search(impl, grid, s, g, trace, algorithm, backend)
+                except BaseException:
+                    failed.set()
+                    raise
+
+        with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="gridnav") as pool:
+            futures = [pool.submit(work) for _ in range(workers)]
+        for future in futures:
+            future.result()  # re-raises what a thread raised
+        return results  # type: ignore[return-value]
+
+    def _engine(self, trace: bool) -> tuple[Search, str]:
+        if trace and not self._can_trace:
+            return self._traceable(), "python"
+        return self._impl, self.backend
+
     def _traceable(self) -> Search:
         if not self.spec.trace:
-            from .errors import InvalidRequestError
-
             raise InvalidRequestError(f"algorithm {self.spec.name!r} cannot record a trace; plan without trace=True")
-        if self._reference is None:
-            warnings.warn(
-                f"the {self.backend} kernel of {self.spec.name!r} does not trace; traced queries run on the "
-                "python reference engine (the same search, slower)",
-                GridnavWarning,
-                stacklevel=3,
-            )
-            self._reference = self.spec.implementation("reference")(self.grid, self.options)
+        with self._reference_lock:  # threads sharing the planner build it once
+            if self._reference is None:
+                warnings.warn(
+                    f"the {self.backend} kernel of {self.spec.name!r} does not trace; traced queries run on the "
+                    "python reference engine (the same search, slower)",
+                    GridnavWarning,
+                    stacklevel=4,
+                )
+                self._reference = self.spec.implementation("reference")(self.grid, self.options)
         return self._reference
 
     def __repr__(self) -> str:
@@ -133,6 +204,15 @@ class Planner:
 
 def _plain_cell(value: Any) -> bool:
     return type(value) is tuple and len(value) == 2 and type(value[0]) is int and type(value[1]) is int
+
+
+def _thread_count(threads: object, queries: int) -> int:
+    if threads is None:
+        available = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        return max(1, min(available, queries))
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise InvalidRequestError(f"threads must be a whole number >= 1 or None (one per CPU), got {shown(threads)}")
+    return min(threads, max(queries, 1))
 
 
 def plan(

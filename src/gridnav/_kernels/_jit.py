@@ -1,5 +1,21 @@
-"""The one place numba is imported; importing it costs about half a second, so only engines do."""
+"""The one place numba is imported; importing it costs about half a second, so only engines do.
 
-from numba import njit
+Every kernel is compiled with ``nogil=True``: a kernel works on its own
+workspace and on read-only map arrays and touches no Python object, so it lets
+other threads run while it searches. That is what makes threads sharing one
+:class:`gridnav.Planner` (``Planner.plan_many``) run in parallel.
+
+numba's on-disk cache does not key compiled code on these flags, only on the
+kernel's own source file: after changing them here, clear the cache
+(``make clean``).
+"""
+
+from numba import njit as _njit
 
 __all__ = ["njit"]
+
+
+def njit(*args, **options):
+    """``numba.njit`` with ``nogil=True`` unless a kernel says otherwise."""
+    options.setdefault("nogil", True)
+    return _njit(*args, **options)

@@ -47,6 +47,7 @@ most one chunk (well under a millisecond of work) after its deadline.
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -277,14 +278,30 @@ class KernelSearch:
         self._configure(template)
         self.template = template
         self.floats = np.array([options.weight, grid.min_cost], dtype=np.float64)
-        self.workspace = self.new_workspace()
-        # Workspaces not in use. A query takes one (or makes one) and puts it back, so threads
-        # sharing a Planner never share a workspace; list.pop and list.append are atomic.
-        self._idle: list[Workspace] = [self.workspace]
+        # A query takes an idle workspace (or makes one) and puts it back, so threads sharing a
+        # Planner never share a workspace; the map's arrays are only read.
+        self._lock = threading.Lock()
+        self._workspaces: list[Workspace] = []  # every workspace made: the most queries run at once
+        self._idle: list[Workspace] = []
+        self.workspace = self._take()  # the first, made up front
+        self._give_back(self.workspace)
 
     def new_workspace(self) -> Workspace:
         """A fresh workspace for this map (one per concurrent query)."""
         return Workspace(self.map.cells, self._new_arrays(self.map.cells))
+
+    def _take(self) -> Workspace:
+        """An idle workspace, or a new one when every workspace is in use by another thread."""
+        with self._lock:
+            if self._idle:
+                return self._idle.pop()
+            ws = self.new_workspace()
+            self._workspaces.append(ws)
+            return ws
+
+    def _give_back(self, ws: Workspace) -> None:
+        with self._lock:
+            self._idle.append(ws)
 
     # --- hooks -------------------------------------------------------------------
     def _configure(self, template: np.ndarray) -> None:
@@ -299,10 +316,21 @@ class KernelSearch:
     # --- the query -----------------------------------------------------------------
     @property
     def workspace_bytes(self) -> int:
-        """Bytes held now: the map's arrays plus the workspace (the heap as it has grown so far)."""
+        """Bytes held now: the map's arrays plus every workspace (heaps as they have grown so far).
+
+        One workspace unless queries ran at the same time from several threads:
+        then one per query that ran at once.
+        """
         m = self.map
         own = m.moves.nbytes + (m.cost.nbytes if self.grid.cost is not None else 0)
-        return int(own + self.workspace.nbytes)
+        with self._lock:
+            held = sum(ws.nbytes for ws in self._workspaces)
+        return int(own + held)
+
+    @property
+    def workspace_count(self) -> int:
+        """Workspaces made so far: the most queries that ran at the same time."""
+        return len(self._workspaces)
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
         """Search between free, in-bounds ``(row, col)`` cells; safe to call from several threads."""
@@ -310,14 +338,11 @@ class KernelSearch:
 
     def search_many(self, starts: tuple[Cell, ...], goals: tuple[Cell, ...], trace: bool = False) -> Outcome:
         """Search from any of ``starts`` to the cheapest of ``goals`` (free, in-bounds, distinct cells)."""
-        try:
-            ws = self._idle.pop()
-        except IndexError:
-            ws = self.new_workspace()
+        ws = self._take()
         try:
             return self._search(ws, starts, goals, trace)
         finally:
-            self._idle.append(ws)
+            self._give_back(ws)
 
     def _ends(self, ws: Workspace, ints: np.ndarray, starts: tuple[Cell, ...], goals: tuple[Cell, ...]) -> None:
         """Write the query's starts and goals into ``ints`` and ``ws.ends`` (see :class:`QueryEnds`)."""
@@ -385,8 +410,10 @@ class KernelSearch:
 
     def _events(self, ws: Workspace, n: int) -> SearchTrace:
         m = self.map
+        # Copies: the buffers belong to the workspace, which the next query reuses.
         trace = SearchTrace.from_events(
-            self.grid.shape, ws.ev_kind[:n], m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]), ws.ev_value[:n],
+            self.grid.shape, ws.ev_kind[:n].copy(), m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]),
+            ws.ev_value[:n].copy(),
         )
         if len(ws.ev_kind) > 16 * 4096:
             ws.drop_events()
