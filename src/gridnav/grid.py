@@ -18,22 +18,62 @@ gridnav.errors.OutOfBoundsError: start (2, 0) is outside the 2x2 grid (rows 0..1
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 
 import numpy as np
 
-from .errors import InvalidGridError, InvalidRequestError, OutOfBoundsError
+from .errors import InvalidGridError, InvalidRequestError, OutOfBoundsError, shown
 
-__all__ = ["Grid", "Cell"]
+__all__ = ["Grid", "Cell", "MIN_CELL_COST", "MAX_CELL_COST", "MIN_RESOLUTION", "MAX_RESOLUTION", "MAX_ORIGIN_CELLS"]
 
 Cell = tuple[int, int]
 
+# Accepted cell costs (on free cells), resolutions (m/cell) and origins (|origin| / resolution, in cells).
+# Beyond them sums of costs, key scales or world coordinates would overflow or lose whole cells;
+# docs/contract.md ("Limits") says why each bound is where it is.
+MIN_CELL_COST = 1e-100
+MAX_CELL_COST = 1e100
+MIN_RESOLUTION = 1e-9
+MAX_RESOLUTION = 1e9
+MAX_ORIGIN_CELLS = 2.0**32
 
-def _readonly(array: np.ndarray) -> np.ndarray:
+_NOT_CELLS = (str, bytes, bytearray, memoryview)
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    """A copy of ``array`` that cannot be made writable again.
+
+    The data lives in a ``bytes`` object, which is immutable, so
+    ``setflags(write=True)`` raises on the array and on its base alike (an
+    array that owns its data could be flipped back to writable).
+    """
     array = np.ascontiguousarray(array)
-    array.setflags(write=False)
-    return array
+    return np.frombuffer(array.tobytes(), dtype=array.dtype).reshape(array.shape)
+
+
+def _as_array(value: object, name: str, dtype=None) -> np.ndarray:
+    """``np.asarray`` with NumPy's errors for ragged or non-numeric input turned into :class:`InvalidGridError`."""
+    try:
+        return np.asarray(value) if dtype is None else np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError, OverflowError) as err:
+        what = "numbers" if dtype is not None else "values"
+        raise InvalidGridError(
+            f"{name} must be a rectangular 2-D array of {what} (rows x cols), got {shown(value)} "
+            f"({str(err).split('.')[0][:80]})"
+        ) from None
+
+
+def _finite_float(value: object) -> float | None:
+    """``float(value)`` for a finite real number (not a bool), else None."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None
+    try:
+        v = float(value)
+    except (OverflowError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
 
 
 class Grid:
@@ -42,24 +82,33 @@ class Grid:
     Parameters
     ----------
     blocked : array_like of bool, shape (rows, cols)
-        True where a cell is blocked. Copied; the grid never changes after creation.
+        True where a cell is blocked. Copied; the grid never changes after creation
+        (its arrays are read-only and cannot be made writable).
     cost : array_like of float, optional
-        Cost multiplier of entering each cell; finite and > 0 on every free cell
-        (blocked cells are never entered, so their value is ignored). ``None``
-        means every cell costs 1.
+        Cost multiplier of entering each cell; finite, in [1e-100, 1e100] on every
+        free cell (blocked cells are never entered, so their value is ignored).
+        ``None`` means every cell costs 1. The largest cost a path could have
+        (``sqrt(2) * (free cells - 1) * max cost``) may be at most 2**40 times
+        the smallest cost, so that every engine orders paths exactly
+        (:mod:`gridnav.tiebreak`).
     resolution : float, optional
-        Metres per cell, > 0.
+        Metres per cell, in [1e-9, 1e9].
     origin : (float, float), optional
         World ``(x, y)`` in metres of the map's outer corner (for map_server maps
-        the lower-left corner of the bottom-left pixel).
+        the lower-left corner of the bottom-left pixel); at most 2**32 cells
+        (``2**32 * resolution`` metres) from the world's origin.
     unknown : array_like of bool, optional
         Cells whose state the map did not know (kept as metadata; ``blocked``
         already says how they plan).
     source : str, optional
         Where the grid came from (a file path), for messages.
+
+    A grid whose arrays would not fit in the memory available raises
+    :class:`gridnav.MapTooLargeError` (a ``MemoryError``) before any is made.
     """
 
-    __slots__ = ("_blocked", "_cost", "_resolution", "_origin", "_unknown", "_source", "_min_cost")
+    __slots__ = ("_blocked", "_cost", "_resolution", "_origin", "_unknown", "_source", "_min_cost", "_max_cost",
+                 "_free_count")
 
     def __init__(
         self,
@@ -71,30 +120,40 @@ class Grid:
         unknown: np.ndarray | None = None,
         source: str | None = None,
     ):
-        blocked_arr = np.asarray(blocked)
+        from ._memory import check_fits
+        from .tiebreak import MAX_COST_SPAN, cost_span
+
+        blocked_arr = _as_array(blocked, "blocked")
         if blocked_arr.ndim != 2:
             raise InvalidGridError(
                 f"blocked must be a 2-D array of rows x cols, got shape {blocked_arr.shape}"
             )
         if 0 in blocked_arr.shape:
             raise InvalidGridError(f"blocked must have at least one row and one column, got shape {blocked_arr.shape}")
+        rows, cols = blocked_arr.shape
+        cells = rows * cols
+        # The copies below, with a working copy each: 1 byte per cell for blocked and unknown, 8 for costs.
+        check_fits(f"a {rows}x{cols} grid", 2 * cells * (1 + (0 if unknown is None else 1) + (0 if cost is None else 8)),
+                   "load a part of the map, or a coarser one")
         if blocked_arr.dtype != np.bool_:
             if not (np.issubdtype(blocked_arr.dtype, np.integer) or np.issubdtype(blocked_arr.dtype, np.floating)):
                 raise InvalidGridError(f"blocked must be a bool array (True = blocked), got dtype {blocked_arr.dtype}")
-            values = np.unique(blocked_arr)
-            if not np.isin(values, (0, 1)).all():
+            zero_one = (blocked_arr == 0) | (blocked_arr == 1)
+            if not zero_one.all():
+                bad = blocked_arr[~zero_one]
                 raise InvalidGridError(
                     "blocked must hold booleans or 0/1, got values such as "
-                    f"{values[~np.isin(values, (0, 1))][:3].tolist()}; threshold your array first"
+                    f"{np.unique(bad[:1000])[:3].tolist()}; threshold your array first"
                 )
             blocked_arr = blocked_arr.astype(bool)
-        self._blocked = _readonly(blocked_arr.copy())
+        self._blocked = _frozen(blocked_arr)
+        self._free_count = int(cells - np.count_nonzero(self._blocked))
 
         if cost is None:
             self._cost = None
-            self._min_cost = 1.0
+            self._min_cost = self._max_cost = 1.0
         else:
-            cost_arr = np.asarray(cost, dtype=np.float64)
+            cost_arr = _as_array(cost, "cost", np.float64)
             if cost_arr.shape != blocked_arr.shape:
                 raise InvalidGridError(
                     f"cost has shape {cost_arr.shape} but blocked has shape {blocked_arr.shape}; they must match"
@@ -108,34 +167,57 @@ class Grid:
                     f"cost must be finite and > 0 on every free cell; cell ({r}, {c}) has "
                     f"{float(cost_arr[r, c])!r} (block the cell instead of giving it cost <= 0 or inf)"
                 )
-            self._cost = _readonly(cost_arr.copy())
+            outside = (free_costs < MIN_CELL_COST) | (free_costs > MAX_CELL_COST)
+            if outside.any():
+                r, c = np.argwhere(free)[np.flatnonzero(outside)[0]]
+                raise InvalidGridError(
+                    f"cell ({r}, {c}) has cost {float(cost_arr[r, c])!r}, outside the accepted "
+                    f"[{MIN_CELL_COST:g}, {MAX_CELL_COST:g}]; rescale the costs (only their ratios matter to a plan)"
+                )
             self._min_cost = float(free_costs.min()) if free_costs.size else 1.0
+            self._max_cost = float(free_costs.max()) if free_costs.size else 1.0
+            span = cost_span(self._free_count, self._min_cost, self._max_cost)
+            if span > MAX_COST_SPAN:
+                raise InvalidGridError(
+                    f"cell costs from {self._min_cost:.3g} to {self._max_cost:.3g} over {self._free_count} free cells "
+                    f"allow paths costing {span:.3g} times the smallest cost, more than the {MAX_COST_SPAN:.3g} "
+                    "(2**40) gridnav orders exactly; narrow the range of costs (clip the largest, or block those "
+                    "cells) or use a smaller map"
+                )
+            self._cost = _frozen(cost_arr)
 
         if resolution is not None:
-            if isinstance(resolution, bool) or not isinstance(resolution, numbers.Real) or not (
-                np.isfinite(resolution) and resolution > 0
-            ):
-                raise InvalidGridError(f"resolution must be a finite number of metres per cell > 0, got {resolution!r}")
-            resolution = float(resolution)
+            res = _finite_float(resolution)
+            if res is None or not (MIN_RESOLUTION <= res <= MAX_RESOLUTION):
+                raise InvalidGridError(
+                    f"resolution must be a number of metres per cell in [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}], "
+                    f"got {shown(resolution)}"
+                )
+            resolution = res
         self._resolution = resolution
 
         if origin is not None:
-            try:
-                ox, oy = (float(v) for v in origin)
-            except (TypeError, ValueError):
-                raise InvalidGridError(f"origin must be a pair (x, y) of metres, got {origin!r}") from None
-            if not (np.isfinite(ox) and np.isfinite(oy)):
-                raise InvalidGridError(f"origin must be finite, got {origin!r}")
+            if isinstance(origin, _NOT_CELLS) or not isinstance(origin, (Sequence, np.ndarray)) or len(origin) != 2:
+                raise InvalidGridError(f"origin must be a pair (x, y) of metres, got {shown(origin)}")
+            ox, oy = (_finite_float(v) for v in origin)
+            if ox is None or oy is None:
+                raise InvalidGridError(f"origin must be a pair (x, y) of finite metres, got {shown(origin)}")
+            reach = MAX_ORIGIN_CELLS * (resolution if resolution is not None else 1.0)
+            if max(abs(ox), abs(oy)) > reach:
+                raise InvalidGridError(
+                    f"origin ({ox:g}, {oy:g}) m is more than 2**32 cells ({reach:g} m) from the world origin, "
+                    "too far for its cells to be told apart in floating point; move the map frame closer"
+                )
             origin = (ox, oy)
         self._origin = origin
 
         if unknown is not None:
-            unknown_arr = np.asarray(unknown, dtype=bool)
+            unknown_arr = _as_array(unknown, "unknown", bool)
             if unknown_arr.shape != blocked_arr.shape:
                 raise InvalidGridError(
                     f"unknown has shape {unknown_arr.shape} but blocked has shape {blocked_arr.shape}; they must match"
                 )
-            unknown = _readonly(unknown_arr.copy())
+            unknown = _frozen(unknown_arr)
         self._unknown = unknown
         self._source = source
 
@@ -154,6 +236,11 @@ class Grid:
     def min_cost(self) -> float:
         """Smallest entry cost of a free cell (1.0 without a cost array); scales heuristics."""
         return self._min_cost
+
+    @property
+    def max_cost(self) -> float:
+        """Largest entry cost of a free cell (1.0 without a cost array)."""
+        return self._max_cost
 
     @property
     def resolution(self) -> float | None:
@@ -191,7 +278,7 @@ class Grid:
     @property
     def free_count(self) -> int:
         """Number of free cells."""
-        return int(self._blocked.size - np.count_nonzero(self._blocked))
+        return self._free_count
 
     # ---------------------------------------------------------------- cells
     def in_bounds(self, cell: Sequence[int]) -> bool:
@@ -202,24 +289,39 @@ class Grid:
     def check_cell(self, cell: object, name: str = "cell") -> Cell:
         """Return ``cell`` as a ``(row, col)`` pair of ints, or raise a clear error.
 
-        Raises :class:`InvalidRequestError` when it is not a pair of integers and
-        :class:`OutOfBoundsError` when it lies off the grid.
+        A cell is a sequence of exactly two integers (a tuple or a list; NumPy
+        integers too) or a NumPy integer array of shape ``(2,)``. Anything else
+        (a set, a dict, a string, bytes, floats, bools) raises
+        :class:`InvalidRequestError`; a cell off the grid raises
+        :class:`OutOfBoundsError`.
+
+        >>> g = Grid(np.zeros((3, 4), dtype=bool))
+        >>> g.check_cell([1, 2]), g.check_cell(np.array([2, 3]))
+        ((1, 2), (2, 3))
+        >>> g.check_cell({1, 2}, "start")
+        Traceback (most recent call last):
+        ...
+        gridnav.errors.InvalidRequestError: start must be a (row, col) pair of integers (a tuple, list or integer array of 2), got {1, 2}
         """
         if type(cell) is tuple and len(cell) == 2:  # the common case, checked cheaply
             r, c = cell
             if type(r) is int and type(c) is int and 0 <= r < self._blocked.shape[0] and 0 <= c < self._blocked.shape[1]:
                 return cell  # type: ignore[return-value]
-        try:
-            r, c = cell  # type: ignore[misc]
-        except (TypeError, ValueError):
-            raise InvalidRequestError(f"{name} must be a (row, col) pair of integers, got {cell!r}") from None
-        for v in (r, c):
-            if isinstance(v, bool) or not isinstance(v, numbers.Integral):
-                raise InvalidRequestError(f"{name} must be a (row, col) pair of integers, got {cell!r}")
-        r, c = int(r), int(c)
+        if isinstance(cell, np.ndarray):
+            ok = cell.shape == (2,) and np.issubdtype(cell.dtype, np.integer)
+            pair = cell.tolist() if ok else ()
+        else:
+            ok = isinstance(cell, Sequence) and not isinstance(cell, _NOT_CELLS) and len(cell) == 2
+            pair = tuple(cell) if ok else ()  # type: ignore[arg-type]
+            ok = ok and all(isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_)) for v in pair)
+        if not ok:
+            raise InvalidRequestError(
+                f"{name} must be a (row, col) pair of integers (a tuple, list or integer array of 2), got {shown(cell)}"
+            )
+        r, c = (int(v) for v in pair)
         if not self.in_bounds((r, c)):
             raise OutOfBoundsError(
-                f"{name} ({r}, {c}) is outside the {self.rows}x{self.cols} grid "
+                f"{name} ({shown(r)}, {shown(c)}) is outside the {self.rows}x{self.cols} grid "
                 f"(rows 0..{self.rows - 1}, cols 0..{self.cols - 1})"
             )
         return (r, c)
@@ -261,18 +363,23 @@ class Grid:
         gridnav.errors.OutOfBoundsError: point (2, 3) m is outside the map: x must be in [-1, 2) and y in [2, 4)
         """
         res, ox, oy = self._geometry("world_to_cell")
+        point = []
         for axis, v in (("x", x), ("y", y)):
-            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not np.isfinite(v):
-                raise InvalidRequestError(f"{name} {axis} must be a finite number of metres, got {v!r}")
-        col = int(np.floor((float(x) - ox) / res))
-        up = int(np.floor((float(y) - oy) / res))
-        row = self.rows - 1 - up
-        if not (0 <= col < self.cols and 0 <= up < self.rows):
+            value = _finite_float(v)
+            if value is None:
+                raise InvalidRequestError(f"{name} {axis} must be a finite number of metres, got {shown(v)}")
+            point.append(value)
+        x, y = point
+        # In floats first: a point far off the map gives a cell index no integer type holds.
+        col_f = math.floor((x - ox) / res) if math.isfinite((x - ox) / res) else math.copysign(math.inf, x - ox)
+        up_f = math.floor((y - oy) / res) if math.isfinite((y - oy) / res) else math.copysign(math.inf, y - oy)
+        if not (0 <= col_f < self.cols and 0 <= up_f < self.rows):
             raise OutOfBoundsError(
                 f"{name} ({x:g}, {y:g}) m is outside the map: x must be in [{ox:g}, {ox + self.cols * res:g}) "
                 f"and y in [{oy:g}, {oy + self.rows * res:g})"
             )
-        return (row, col)
+        col, up = int(col_f), int(up_f)
+        return (self.rows - 1 - up, col)
 
     def cell_to_world(self, row, col):
         """World ``(x, y)`` in metres of the centre of cell ``(row, col)``.

@@ -12,7 +12,7 @@ accepts is declared in :mod:`gridnav.registry` and checked there.
 >>> PlanOptions(weight=0.5)
 Traceback (most recent call last):
 ...
-gridnav.errors.InvalidRequestError: weight must be a finite number >= 1 (1 = optimal A*), got 0.5
+gridnav.errors.InvalidRequestError: weight must be a finite number >= 1 and at most 1e+06 (1 = optimal A*; for larger weights use algorithm='greedy'), got 0.5
 """
 
 from __future__ import annotations
@@ -23,16 +23,27 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
-from .errors import InvalidRequestError, UnknownOptionError
+from .errors import InvalidRequestError, UnknownOptionError, shown
 from .heuristics import heuristic_names, resolve_heuristic
 from .neighborhoods import CORNER_RULES, NEIGHBORHOODS, check_corner_rule, check_neighborhood
 
-__all__ = ["Option", "OPTIONS", "PlanOptions", "DEFAULTS"]
+__all__ = ["Option", "OPTIONS", "PlanOptions", "DEFAULTS", "MAX_WEIGHT"]
+
+# Largest weight of weighted A*. Beyond it f is h in all but name (use algorithm="greedy"), and
+# weight * h could outgrow the priority keys (gridnav.tiebreak).
+MAX_WEIGHT = 1e6
 
 
 def _check_weight(w: object) -> float:
-    if isinstance(w, bool) or not isinstance(w, numbers.Real) or not (math.isfinite(w) and w >= 1):
-        raise InvalidRequestError(f"weight must be a finite number >= 1 (1 = optimal A*), got {w!r}")
+    try:
+        ok = not isinstance(w, bool) and isinstance(w, numbers.Real) and math.isfinite(w) and 1 <= w <= MAX_WEIGHT
+    except (OverflowError, ValueError):  # an int too large for a float
+        ok = False
+    if not ok:
+        raise InvalidRequestError(
+            f"weight must be a finite number >= 1 and at most {MAX_WEIGHT:g} (1 = optimal A*; for larger weights use "
+            f"algorithm='greedy'), got {shown(w)}"
+        )
     return float(w)
 
 
@@ -41,9 +52,14 @@ def _limit(name: str, integer: bool) -> Callable[[object], Any]:
         if value is None:
             return None
         kinds = numbers.Integral if integer else numbers.Real
-        if isinstance(value, bool) or not isinstance(value, kinds) or not (math.isfinite(value) and value >= 0):  # type: ignore[arg-type]
+        try:
+            ok = not isinstance(value, bool) and isinstance(value, kinds) and (
+                value >= 0 if integer else (math.isfinite(value) and value >= 0))  # type: ignore[operator, arg-type]
+        except (OverflowError, ValueError):  # an int too large for a float
+            ok = False
+        if not ok:
             what = "a whole number >= 0" if integer else "a number of seconds >= 0"
-            raise InvalidRequestError(f"{name} must be {what} or None (no limit), got {value!r}")
+            raise InvalidRequestError(f"{name} must be {what} or None (no limit), got {shown(value)}")
         return int(value) if integer else float(value)  # type: ignore[arg-type]
 
     return check
@@ -109,7 +125,7 @@ OPTIONS: dict[str, Option] = {
                "--neighborhood", lambda: NEIGHBORHOODS, kind=int),
         Option("corner_cutting", "never", check_corner_rule, "When a diagonal step may pass blocked side cells.",
                "--corner-cutting", lambda: tuple(CORNER_RULES)),
-        Option("weight", 1.0, _check_weight, "Weighted A*: f = g + weight*h, weight >= 1.", "--weight",
+        Option("weight", 1.0, _check_weight, "Weighted A*: f = g + weight*h, 1 <= weight <= 1e6.", "--weight",
                kind=float),
         Option("backend", "auto", _check_backend,
                "Engine: auto (compiled when available), numba, or python (the readable reference).",

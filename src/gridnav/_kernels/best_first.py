@@ -32,13 +32,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..tiebreak import search_key_scale
 from ._jit import njit
 from .engine import KernelSearch
 from .events import NAN, record
 from .heap import ROOT, heap_rows, pop, push, sift_up
 from .keys import estimate, key
 from .layout import (
-    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, F_H_SCALE, F_WEIGHT, FOUND, HEAP_FULL, I_COUNTER,
+    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, F_H_SCALE, F_KEY_SCALE, F_WEIGHT, FOUND, HEAP_FULL, I_COUNTER,
     I_EVENTS, I_EXPANDED, I_GEN, I_GOAL, I_GREEDY, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_SIZE,
     I_START, I_STARTED, I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
 )
@@ -102,6 +103,7 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
     closed = seen + 1
     weight = floats[F_WEIGHT]
     h_scale = floats[F_H_SCALE]
+    key_scale = floats[F_KEY_SCALE]
     capacity = heap.shape[0] - 1  # rows 1..capacity
     room = ev_kind.shape[0] - EVENTS_PER_EXPANSION
     indexed = pos.size > 0  # keys lowered in place; else re-pushes, as the reference
@@ -127,7 +129,7 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
             stamp[start] = seen
             g[start] = 0.0
             parent[start] = -1
-            size = push(heap, pos, size, key(f0), key(h0), counter, start)
+            size = push(heap, pos, size, key(f0, key_scale), key(h0, key_scale), counter, start)
             counter += 1
             visited += 1
             if tracing:
@@ -209,8 +211,8 @@ def best_first(moves, cost, offsets, steps, ints, floats, stamp, g, parent, pos,
             else:
                 h = goals_estimate(hcode, vr, vc, targets, box) * h_scale
             f = h if greedy else new_g + weight * h
-            fk = key(f)
-            hk = key(h)
+            fk = key(f, key_scale)
+            hk = key(h, key_scale)
             g[v] = new_g
             parent[v] = node
             if tracing:
@@ -283,11 +285,12 @@ class _BestFirstKernel(KernelSearch):
 
     def _configure(self, template: np.ndarray) -> None:
         template[I_GREEDY] = 1 if self.greedy else 0
+        self.floats[F_KEY_SCALE] = search_key_scale(self.grid, self.options)  # refuses as the reference does
 
     def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
         # Heap rows of open cells, read only for open cells; empty = the lazy scheme (4 neighbours).
         return {
-            "pos": np.empty(cells if self.options.neighborhood == 8 else 0, dtype=np.int32),
+            "pos": np.empty(cells if self.options.neighborhood == 8 else 0, dtype=self.index_dtype),
             "heap": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16))),
         }
 
@@ -300,6 +303,9 @@ class _BestFirstKernel(KernelSearch):
                                 ws.goal_mark, ws.ev_kind, ws.ev_cell, ws.ev_parent, ws.ev_value, budget)
             if status == HEAP_FULL:
                 heap = ws.arrays["heap"]
+                pos = ws.arrays["pos"]
+                if pos.size and 2 * heap.shape[0] > np.iinfo(pos.dtype).max:  # heap rows outgrow int32 positions
+                    ws.arrays["pos"] = pos.astype(np.int64)
                 grown = heap_rows(2 * (heap.shape[0] - 1))
                 size = ints[I_SIZE]
                 grown[1:size + 1] = heap[1:size + 1]

@@ -111,7 +111,7 @@ class BreadthFirstKernel(KernelSearch):
     """Drives :func:`breadth_first` for one grid and options."""
 
     def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
-        return {"queue": np.empty(cells, dtype=np.int32)}
+        return {"queue": np.empty(cells, dtype=self.index_dtype)}
 
     def _step(self, ws, ints: np.ndarray, budget: int) -> int:
         m = self.map

@@ -59,15 +59,17 @@ from ..neighborhoods import CORNER_RULES, neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
+from .._memory import check_fits
 from ..trace import SearchTrace
 from ._jit import njit
 from .layout import (
-    FOUND, I_EVENTS, I_EXPANDED, I_GEN, I_GOAL, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_START,
-    I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, N_INTS, N_OFFSETS, NO_PATH, O_DC, O_DR, O_FLAT, PAUSED,
+    F_H_SCALE, F_WEIGHT, FOUND, I_EVENTS, I_EXPANDED, I_GEN, I_GOAL, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_START,
+    I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, N_FLOATS, N_INTS, N_OFFSETS, NO_PATH, O_DC, O_DR, O_FLAT, PAUSED,
 )
 
 __all__ = [
     "KernelSearch", "PaddedMap", "Workspace", "QueryEnds", "NO_ENDS", "CHUNK_EXPANSIONS", "MAX_GENERATION",
+    "INT32_CELLS",
     "legal_move_map", "flat_offsets", "workspace_bytes_per_cell", "trace_path",
 ]
 
@@ -75,6 +77,8 @@ __all__ = [
 CHUNK_EXPANSIONS = 4096
 # Largest generation before the stamps are cleared (2 * gen + 1 must fit an int32).
 MAX_GENERATION = 2**30 - 1
+# Most padded cells whose indices are kept as int32; larger maps use int64 (8 more bytes per cell).
+INT32_CELLS = 2**31 - 1
 # Trace events allocated when a traced query starts; the buffers double when full.
 INITIAL_EVENTS = 4096
 _NO_BUDGET = 2**62
@@ -210,11 +214,11 @@ NO_ENDS = QueryEnds(np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.int64
 class Workspace:
     """The mutable, per-query part: stamps, g, parents, the kernel's own arrays, trace buffers."""
 
-    def __init__(self, cells: int, arrays: dict[str, np.ndarray]):
+    def __init__(self, cells: int, arrays: dict[str, np.ndarray], index_dtype=np.int32):
         # np.zeros maps zeroed pages lazily; np.empty is never read where the stamp is stale.
         self.stamp = np.zeros(cells, dtype=np.int32)
         self.g = np.empty(cells, dtype=np.float64)
-        self.parent = np.empty(cells, dtype=np.int32)
+        self.parent = np.empty(cells, dtype=index_dtype)
         self.arrays = arrays
         self.generation = 0
         self.drop_events()
@@ -268,16 +272,28 @@ class KernelSearch:
     def __init__(self, grid: Grid, options: PlanOptions):
         self.grid = grid
         self.options = options
+        rows, cols = grid.shape
+        cells = (rows + 2) * (cols + 2)
+        # Cell indices (parents, queues, heap positions) are int32 up to 2**31 - 1 padded cells, else int64.
+        self.index_dtype = np.dtype(np.int32) if cells <= INT32_CELLS else np.dtype(np.int64)
+        per_cell = workspace_bytes_per_cell(grid.cost is not None, bfs=True) + 3  # + legal_move_map's temporaries
+        if self.index_dtype.itemsize == 8:
+            per_cell += 8
+        check_fits(f"a planner's workspace for the {rows}x{cols} grid ({per_cell} bytes per cell)", cells * per_cell,
+                   "plan on a part of the map, or a coarser one")
         self.map = m = PaddedMap(grid, options.neighborhood, options.corner_cutting)
         template = np.zeros(N_INTS, dtype=np.int64)
         template[I_WIDTH] = m.width
         template[I_NEIGHBORS] = options.neighborhood
         template[I_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
-        template[I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
+        # A limit beyond any search's reach is no limit: clamped, so every whole number fits the int64 slot.
+        template[I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else min(options.max_expansions, _NO_BUDGET)
         template[I_HAS_COST] = 0 if grid.cost is None else 1
+        self.floats = np.zeros(N_FLOATS, dtype=np.float64)
+        self.floats[F_WEIGHT] = options.weight
+        self.floats[F_H_SCALE] = grid.min_cost
         self._configure(template)
         self.template = template
-        self.floats = np.array([options.weight, grid.min_cost], dtype=np.float64)
         # A query takes an idle workspace (or makes one) and puts it back, so threads sharing a
         # Planner never share a workspace; the map's arrays are only read.
         self._lock = threading.Lock()
@@ -288,7 +304,7 @@ class KernelSearch:
 
     def new_workspace(self) -> Workspace:
         """A fresh workspace for this map (one per concurrent query)."""
-        return Workspace(self.map.cells, self._new_arrays(self.map.cells))
+        return Workspace(self.map.cells, self._new_arrays(self.map.cells), self.index_dtype)
 
     def _take(self) -> Workspace:
         """An idle workspace, or a new one when every workspace is in use by another thread."""

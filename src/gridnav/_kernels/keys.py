@@ -15,9 +15,14 @@ _OCTILE_DIAGONAL = SQRT2 - 2.0
 
 
 @njit(cache=True, inline="always")
-def key(value):
-    """tiebreak.priority_key: the same float operations, then an int64."""
-    return np.int64(math.floor(value * QUANTUM_SCALE + 0.5))
+def key(value, scale=QUANTUM_SCALE):
+    """tiebreak.priority_key: the same float operations, then an int64.
+
+    ``scale`` is the search's :func:`gridnav.tiebreak.search_key_scale`
+    (``floats[F_KEY_SCALE]``), the power of two that keeps the keys exact and
+    within 62 bits on the planner's map.
+    """
+    return np.int64(math.floor(value * scale + 0.5))
 
 
 @njit(cache=True, inline="always")

@@ -39,7 +39,8 @@ N_INTS = 17
 # --- ``floats`` (float64) -----------------------------------------------------------
 F_WEIGHT = 0
 F_H_SCALE = 1
-N_FLOATS = 2
+F_KEY_SCALE = 2   # gridnav.tiebreak.search_key_scale: f and h times this, rounded, are the keys
+N_FLOATS = 3
 
 # --- what a kernel call returns -----------------------------------------------------
 FOUND = 0

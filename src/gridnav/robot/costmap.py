@@ -36,8 +36,8 @@ import numbers
 
 import numpy as np
 
-from ..errors import InvalidRequestError
-from ..grid import Grid
+from ..errors import InvalidRequestError, shown
+from ..grid import Grid, _finite_float
 
 __all__ = ["inflate", "clearance_cells_squared", "TIE_TOLERANCE", "DEFAULT_COST_SCALING", "DEFAULT_COST_WEIGHT"]
 
@@ -53,18 +53,24 @@ def check_metres(name: str, value: object, *, allow_none: bool = False, allow_in
     if value is None and allow_none:
         return None
     ok = not isinstance(value, bool) and isinstance(value, numbers.Real)
+    v = math.nan
     if ok:
-        v = float(value)  # type: ignore[arg-type]
+        try:
+            v = float(value)  # type: ignore[arg-type]
+        except (OverflowError, ValueError):  # an int beyond any float: "as far as you like"
+            v = math.inf if value > 0 else -math.inf  # type: ignore[operator]
         ok = v >= 0 and (math.isfinite(v) or (allow_inf and v == math.inf))
     if not ok:
         extra = " or None" if allow_none else ""
-        raise InvalidRequestError(f"{name} must be a number of metres >= 0{extra}, got {value!r}")
-    return float(value)  # type: ignore[arg-type]
+        raise InvalidRequestError(f"{name} must be a number of metres >= 0{extra}, got {shown(value)}")
+    return v
 
 
 def _resolution(grid: Grid, what: str) -> float:
     if not isinstance(grid, Grid):
-        raise TypeError(f"grid must be a gridnav.Grid, got {type(grid).__name__}")
+        from ..errors import InvalidTypeError
+
+        raise InvalidTypeError(f"grid must be a gridnav.Grid, got {type(grid).__name__}")
     if grid.resolution is None:
         raise InvalidRequestError(
             f"{what} is in metres but the grid has no resolution; load a map_server map (.yaml) "
@@ -122,11 +128,13 @@ def inflate(
     radius = check_metres("radius_m", radius_m)
     inflation = check_metres("inflation_radius_m", inflation_radius_m, allow_none=True)
     for name, value in (("cost_scaling_factor", cost_scaling_factor), ("cost_weight", cost_weight)):
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (math.isfinite(value) and value >= 0):
-            raise InvalidRequestError(f"{name} must be a finite number >= 0, got {value!r}")
+        number = _finite_float(value)
+        if number is None or number < 0:
+            raise InvalidRequestError(f"{name} must be a finite number >= 0, got {shown(value)}")
     d2 = clearance_cells_squared(grid.blocked)
     has_obstacles = bool(grid.blocked.any())
-    limit = (radius / res) ** 2 * (1 - TIE_TOLERANCE)  # type: ignore[operator]
+    radius_cells = radius / res  # type: ignore[operator]
+    limit = radius_cells * radius_cells * (1 - TIE_TOLERANCE)  # inf for huge radii (``**`` would raise)
     blocked = grid.blocked | ((d2 < limit) if has_obstacles else False)
     cost = grid.cost
     if inflation is not None and has_obstacles:

@@ -10,7 +10,6 @@ way a robot needs, plan with :class:`gridnav.Planner`, and return a
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InvalidRequestError
+from ..errors import InvalidRequestError, shown
 from ..geometry import segment_cells as _segment_cells
-from ..grid import Cell, Grid
+from ..grid import Cell, Grid, _finite_float
 from ..planner import Planner
 from ..result import PlanResult, PlanStatus
 from .connectivity import free_labels
@@ -55,7 +54,8 @@ def _within(candidates: np.ndarray, grid: Grid, point: tuple[float, float], with
     res = grid.resolution
     ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
     x, y = point
-    reach = within_m if math.isfinite(within_m) else float(max(grid.shape)) * res  # type: ignore[operator]
+    # Beyond the map's extent a larger distance selects nothing more (and would overflow the cell indices).
+    reach = min(within_m, float(grid.rows + grid.cols + 2) * res)  # type: ignore[operator]
     # Only cells in the bounding box of the tolerance disc can qualify.
     c0 = max(0, int(math.floor((x - reach - ox) / res)) - 1)  # type: ignore[operator]
     c1 = min(grid.cols, int(math.floor((x + reach - ox) / res)) + 2)  # type: ignore[operator]
@@ -161,13 +161,12 @@ class WorldPlan:
 
 
 def _point(name: str, value: object) -> tuple[float, float]:
-    try:
-        x, y = value  # type: ignore[misc]
-        if any(isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v) for v in (x, y)):
-            raise ValueError
-    except (TypeError, ValueError):
-        raise InvalidRequestError(f"{name} must be an (x, y) pair of finite metres, got {value!r}") from None
-    return float(x), float(y)
+    pair = None
+    if isinstance(value, (Sequence, np.ndarray)) and not isinstance(value, (str, bytes, bytearray)) and len(value) == 2:
+        pair = tuple(_finite_float(v) for v in value)
+    if pair is None or None in pair:
+        raise InvalidRequestError(f"{name} must be an (x, y) pair of finite metres, got {shown(value)}")
+    return pair  # type: ignore[return-value]
 
 
 class WorldPlanner:

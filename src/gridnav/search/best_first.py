@@ -20,7 +20,7 @@ from ..neighborhoods import neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..tiebreak import priority_key
+from ..tiebreak import priority_key, search_key_scale
 from ..ends import goal_estimate
 from ._common import TraceRecorder, legal_moves, reconstruct
 
@@ -46,6 +46,7 @@ class BestFirst:
         self.weight = options.weight
         self.max_expansions = options.max_expansions
         self.time_limit_s = options.time_limit_s
+        self.key_scale = search_key_scale(grid, options)  # the quantum of f and h keys (refuses if too coarse)
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
         """Search from ``start`` to ``goal`` (free, in-bounds ``(row, col)`` cells)."""
@@ -58,7 +59,7 @@ class BestFirst:
         when a goal is closed. ``H`` is the estimate to the nearest goal
         (:func:`gridnav.ends.goal_estimate`), so it stays admissible and consistent.
         """
-        grid, greedy, weight = self.grid, self.greedy, self.weight
+        grid, greedy, weight, scale = self.grid, self.greedy, self.weight, self.key_scale
         blocked = grid.blocked
         cost = grid.cost
         h_of = goal_estimate(self.estimate, goals, grid.min_cost)
@@ -79,7 +80,7 @@ class BestFirst:
             g[start], parent[start] = 0.0, None
             h_start = h_of(*start)
             f_start = h_start if greedy else weight * h_start
-            open_list.append((priority_key(f_start), priority_key(h_start), next(insertion), start))
+            open_list.append((priority_key(f_start, scale), priority_key(h_start, scale), next(insertion), start))
             if recorder:
                 recorder.reach(start, None, 0.0, h_start, f_start)
         heapq.heapify(open_list)
@@ -126,7 +127,7 @@ class BestFirst:
                 parent[(r, c)] = node
                 h = h_of(r, c)
                 f = h if greedy else new_g + weight * h
-                heapq.heappush(open_list, (priority_key(f), priority_key(h), next(insertion), (r, c)))
+                heapq.heappush(open_list, (priority_key(f, scale), priority_key(h, scale), next(insertion), (r, c)))
                 if recorder:
                     recorder.reach((r, c), node, new_g, h, f, improved=known)
 

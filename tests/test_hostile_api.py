@@ -1,0 +1,203 @@
+"""The API against misuse: strict cells, a map that cannot change, gridnav errors only, maps too big."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gridnav
+import gridnav._memory
+from gridnav import Grid, Planner
+from gridnav._kernels import engine as numba_engine
+from oracle import distances_from, is_legal_walk
+
+INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
+GRID = Grid(np.zeros((6, 7), dtype=bool), resolution=0.5, origin=(1.0, -2.0))
+
+
+# --- cells ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("cell", [{5, 2}, {0: 1, 1: 2}, b"\x01\x02", bytearray(b"\x01\x02"), "12", (1.0, 2),
+                                  (True, 1), (1, np.True_), np.array([1.0, 2.0]), np.array([[1, 2]]),
+                                  np.array([1, 2, 3]), iter([1, 2]), (1, 2, 3), (1,), 3, None, memoryview(b"ab")])
+def test_things_that_are_not_cells_are_refused(cell):
+    with pytest.raises(gridnav.InvalidRequestError, match="start must be a \\(row, col\\) pair of integers"):
+        gridnav.plan(GRID, cell, (1, 1))
+
+
+@pytest.mark.parametrize("cell", [(2, 5), [2, 5], (np.int64(2), np.uint8(5)), np.array([2, 5]),
+                                  np.array([2, 5], dtype=np.int16), range(2, 8, 3)])
+def test_sequences_of_two_integers_and_integer_arrays_are_cells(cell):
+    assert gridnav.plan(GRID, cell, (0, 0)).path[0].tolist() == [2, 5]
+
+
+def test_a_set_is_not_read_in_its_own_order():
+    """``{5, 2}`` iterates as (2, 5): it used to start there."""
+    with pytest.raises(gridnav.InvalidRequestError):
+        GRID.check_cell({5, 2})
+
+
+def test_huge_coordinates_are_out_of_bounds_with_a_short_message():
+    with pytest.raises(gridnav.OutOfBoundsError) as info:
+        gridnav.plan(GRID, (10**30, 0), (1, 1))
+    assert len(str(info.value)) < 200
+
+
+# --- the map cannot change under a planner ----------------------------------------------------------
+@pytest.mark.parametrize("field", ["blocked", "cost", "unknown"])
+def test_grid_arrays_cannot_be_made_writable(field):
+    grid = Grid(np.zeros((4, 4), dtype=bool), np.ones((4, 4)), unknown=np.zeros((4, 4), dtype=bool))
+    array = getattr(grid, field)
+    for target in (array, array.base, np.asarray(array).base):
+        if isinstance(target, np.ndarray):
+            with pytest.raises(ValueError):
+                target.setflags(write=True)
+    with pytest.raises(ValueError):
+        array[0, 0] = 1
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_a_planner_never_sees_a_changed_map(backend):
+    blocked = np.zeros((5, 5), dtype=bool)
+    grid = Grid(blocked)
+    planner = Planner(grid, backend=backend)
+    blocked[:, 2] = True  # the caller's array was copied
+    with pytest.raises(ValueError):
+        grid.blocked.setflags(write=True)
+    assert planner.plan((2, 0), (2, 4)).path_nodes == 5
+
+
+# --- foreign exceptions become gridnav errors --------------------------------------------------------
+def test_ragged_and_non_numeric_arrays_are_grid_errors():
+    with pytest.raises(gridnav.InvalidGridError, match="rectangular 2-D array"):
+        Grid([[0, 1], [0]])
+    with pytest.raises(gridnav.InvalidGridError, match="cost must be a rectangular 2-D array of numbers"):
+        Grid(np.zeros((2, 2), dtype=bool), [["a", "b"], ["c", "d"]])
+    with pytest.raises(gridnav.InvalidGridError, match="unknown must be"):
+        Grid(np.zeros((2, 2), dtype=bool), unknown=[[0, 1], [0]])
+    with pytest.raises(gridnav.InvalidGridError, match="origin must be a pair"):
+        Grid(np.zeros((2, 2), dtype=bool), origin="ab")
+
+
+def test_a_planner_of_something_else_is_a_type_error_and_a_gridnav_error():
+    with pytest.raises(gridnav.InvalidRequestError) as info:
+        Planner(np.zeros((3, 3), dtype=bool))
+    assert isinstance(info.value, TypeError)
+
+
+@pytest.mark.parametrize(("x", "y"), [(1e308, 0.0), (-1e308, 0.0), (0.0, 1e308), (10**400, 0.0), (2.0, -1e300)])
+def test_points_far_off_the_map_are_out_of_bounds(x, y):
+    with pytest.raises((gridnav.OutOfBoundsError, gridnav.InvalidRequestError)):
+        GRID.world_to_cell(x, y)
+
+
+def test_huge_radii_block_everything_near_an_obstacle():
+    blocked = np.zeros((8, 8), dtype=bool)
+    blocked[0, 0] = True
+    grid = Grid(blocked, resolution=0.05)
+    for radius in (1e154, 1e300, 1e308):
+        assert gridnav.inflate(grid, radius).blocked.all()
+    route = gridnav.plan_world(grid, (0.2, 0.2), (0.3, 0.3), robot_radius_m=1e154, goal_tolerance_m=1e308)
+    assert route.status is gridnav.PlanStatus.START_BLOCKED
+
+
+@pytest.mark.parametrize(("resolution", "origin"), [(5e-324, None), (1e-10, None), (1e10, None),
+                                                    (0.05, (1e308, 1e308)), (0.05, (3e8, 0.0))])
+def test_geometry_outside_the_accepted_ranges_is_refused(resolution, origin):
+    with pytest.raises(gridnav.InvalidGridError, match="resolution must be|origin"):
+        Grid(np.zeros((3, 3), dtype=bool), resolution=resolution, origin=origin)
+
+
+# --- maps too large --------------------------------------------------------------------------------
+def test_a_grid_too_large_for_memory_is_refused_with_the_bytes_it_needs():
+    with pytest.raises(gridnav.MapTooLargeError, match=r"a 1000000x1000000 grid needs 2.0 TB of memory") as info:
+        Grid(np.broadcast_to(False, (10**6, 10**6)))
+    assert isinstance(info.value, MemoryError) and isinstance(info.value, gridnav.InvalidGridError)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_a_workspace_too_large_for_memory_is_refused_before_planning(monkeypatch, backend):
+    grid = Grid(np.zeros((1000, 1000), dtype=bool))
+    monkeypatch.setattr(gridnav._memory, "available_bytes", lambda: 5_000_000)
+    if backend == "python":  # the reference allocates per query, as it goes
+        assert Planner(grid, backend=backend).plan((0, 0), (0, 5)).found
+        return
+    with pytest.raises(gridnav.MapTooLargeError, match=r"workspace for the 1000x1000 grid .* needs 2[0-9.]+ MB"):
+        Planner(grid, backend=backend)
+
+
+@pytest.mark.kernel
+@pytest.mark.parametrize("algorithm", list(gridnav.ALGORITHMS))
+def test_int64_cell_indices_give_the_same_answers(monkeypatch, algorithm):
+    """Maps of more than 2**31 - 1 padded cells keep parents, queues and heap positions as int64
+    (int32 used to wrap: FOUND with a one-cell path). Forced here on small maps."""
+    monkeypatch.setattr(numba_engine, "INT32_CELLS", 0)
+    rng = np.random.default_rng(11)
+    for trial in range(12):
+        blocked = rng.random((30, 40)) < 0.3
+        free = np.argwhere(~blocked)
+        start, goal = (tuple(map(int, free[i])) for i in rng.integers(0, len(free), 2))
+        neighborhood = (4, 8)[trial % 2]
+        fast = Planner(Grid(blocked), algorithm=algorithm, neighborhood=neighborhood, backend="numba")
+        assert fast._impl.workspace.parent.dtype == np.int64
+        a = fast.plan(start, goal, trace=trial % 3 == 0)
+        b = Planner(Grid(blocked), algorithm=algorithm, neighborhood=neighborhood, backend="python").plan(
+            start, goal, trace=trial % 3 == 0)
+        assert (a.status, a.path.tolist(), a.expanded, a.visited) == (b.status, b.path.tolist(), b.expanded, b.visited)
+        if b.found:
+            assert a.cost == b.cost and is_legal_walk(blocked, a.path, start, goal, neighborhood, "never")
+            if algorithm == "dijkstra":
+                assert a.cost == pytest.approx(distances_from(blocked, start, neighborhood, "never")[goal], rel=1e-9)
+
+
+# --- anything thrown at the API is a gridnav error or a plan -----------------------------------------
+EXTREMES = [1e308, -1e308, 1e154, 1e-300, 5e-324, -0.0, 2**31, 2**63, 2**64 + 1, 10**400, -(10**400), math.pi]
+junk = st.one_of(
+    st.sampled_from(EXTREMES), st.tuples(st.sampled_from(EXTREMES), st.sampled_from(EXTREMES)),
+    st.none(), st.booleans(), st.integers(-(2**70), 2**70), st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=5), st.binary(max_size=5), st.sets(st.integers(-3, 9), max_size=3),
+    st.dictionaries(st.integers(0, 3), st.integers(0, 3), max_size=3),
+    st.lists(st.one_of(st.integers(-3, 9), st.floats(), st.text(max_size=2)), max_size=4),
+    st.tuples(st.integers(-3, 9), st.integers(-3, 9)),
+    st.builds(np.array, st.lists(st.floats(-3, 9), max_size=3)),
+    st.sampled_from([np.zeros((2, 2)), np.ones((3, 3, 3)), np.array([["a"]]), np.array([[None]]), np.empty((0, 3)),
+                     np.full((3, 3), np.nan), [[0, 1], [0]], [[True]], object()]),
+)
+OPTION_NAMES = list(gridnav.options.OPTIONS)
+
+
+@pytest.mark.parametrize("where", ["blocked", "cost", "resolution", "origin", "unknown", "start", "goal", "option",
+                                   "world_start", "radius", "tolerance"])
+@settings(max_examples=150)
+@given(value=junk, option=st.sampled_from(OPTION_NAMES))
+def test_anything_thrown_at_the_api_is_a_gridnav_error_or_a_plan(where, value, option):
+    blocked = np.zeros((3, 3), dtype=bool)
+    try:
+        if where in ("blocked", "cost", "resolution", "origin", "unknown"):
+            args = {"blocked": blocked, where: value}
+            grid = Grid(**args)
+            gridnav.plan(grid, (0, 0), (2, 2))
+        elif where in ("start", "goal"):
+            ends = {"start": (0, 0), "goal": (2, 2), where: value}
+            gridnav.plan(Grid(blocked), ends["start"], ends["goal"])
+        elif where == "option":
+            gridnav.plan(Grid(blocked), (0, 0), (2, 2), **{option: value})
+        else:
+            grid = Grid(blocked, resolution=0.1)
+            kwargs = {"robot_radius_m": 0.0}
+            start = (0.05, 0.05)
+            if where == "world_start":
+                start = value
+            elif where == "radius":
+                kwargs["robot_radius_m"] = value
+            else:
+                kwargs["goal_tolerance_m"] = value
+            gridnav.plan_world(grid, start, (0.25, 0.25), **kwargs)
+    except gridnav.GridnavError as err:
+        assert len(str(err)) < 400, str(err)  # a short line, whatever the value was
+    except Exception as err:  # noqa: BLE001
+        pytest.fail(f"{where}={value!r} raised {type(err).__name__}: {err}")

@@ -1,0 +1,148 @@
+"""Priority keys at the edges of the accepted ranges: both engines agree, optimal plans stay optimal.
+
+The engines compare ``f`` and ``h`` as integer keys (``gridnav.tiebreak``). Keys
+used to be a fixed 2**-30 quantum in an int64: cell costs of 1e8 overflowed the
+compiled engine's keys (paths 1.32x the optimum), weights of 1e9 made the
+engines differ, costs of 1e-9 drowned in the quantum (1.058x), and 1e300 raised
+``OverflowError``. Now the quantum follows the smallest cell cost and values
+outside the documented ranges are refused, the same way by both engines.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gridnav
+from gridnav import Grid, Planner
+from gridnav.tiebreak import MAX_COST_SPAN, MAX_F_SPAN, key_scale, priority_key
+from oracle import distances_from, is_legal_walk
+
+REL = 1e-9  # float sums of the same steps in another order
+
+
+def optimum(blocked, cost, start, goal, neighborhood=8, rule="never"):
+    return float(distances_from(blocked, start, neighborhood, rule, cost)[goal])
+
+
+def both(grid, start, goal, **options):
+    fast = Planner(grid, backend="numba", **options).plan(start, goal)
+    slow = Planner(grid, backend="python", **options).plan(start, goal)
+    assert fast.status is slow.status
+    assert fast.path.tolist() == slow.path.tolist()
+    assert (fast.expanded, fast.visited) == (slow.expanded, slow.visited)
+    assert fast.cost == slow.cost or (math.isnan(fast.cost) and math.isnan(slow.cost))
+    return slow
+
+
+@pytest.mark.parametrize(("seed", "scale"), [(1, 1e8), (1, 1e-9), (26, 1e-10), (1, 1e-12), (1, 1e-90), (1, 1e90)])
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+def test_cost_scale_changes_neither_the_answer_nor_the_agreement(seed, scale, algorithm):
+    """Seed 1 is the issue's map (costs of 1e8 gave 1.32x the optimum with numba); on seed 26 costs
+    of 1e-10 gave 1.039x with both engines under the fixed 2**-30 quantum."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((40, 40)) < 0.25
+    blocked[0, 0] = blocked[-1, -1] = False
+    cost = rng.uniform(1, 5, blocked.shape) * scale
+    result = both(Grid(blocked, cost), (0, 0), (39, 39), algorithm=algorithm)
+    best = optimum(blocked, cost, (0, 0), (39, 39))
+    assert result.cost == pytest.approx(best, rel=REL)
+    assert is_legal_walk(blocked, result.path, (0, 0), (39, 39), 8, "never")
+
+
+@st.composite
+def edge_problems(draw):
+    rows, cols = draw(st.integers(2, 24)), draw(st.integers(2, 24))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    blocked = rng.random((rows, cols)) < draw(st.sampled_from([0.0, 0.2, 0.35]))
+    start = (int(draw(st.integers(0, rows - 1))), int(draw(st.integers(0, cols - 1))))
+    goal = (int(draw(st.integers(0, rows - 1))), int(draw(st.integers(0, cols - 1))))
+    blocked[start] = blocked[goal] = False
+    exponent = draw(st.sampled_from([-100, -60, -12, -9, -3, 0, 8, 12, 60, 99]))
+    free = int((~blocked).sum())
+    # Ratios of largest to smallest cost up to the accepted span (the largest ratio the grid allows).
+    top = MAX_COST_SPAN / (math.sqrt(2) * max(free - 1, 1))
+    ratio = draw(st.sampled_from([1.0, 1.001, 4.0, 1e3, 1e6, top * 0.99]))
+    low = 10.0**exponent
+    high = min(low * ratio, 1e100)
+    cost = np.clip(np.exp(rng.uniform(math.log(low), math.log(high), (rows, cols))), low, high)
+    cost[start] = low  # the smallest and largest costs occur
+    cost[goal] = high
+    weight = draw(st.sampled_from([1.0, 1.0, 1.5, 1e3, 1e6]))
+    heuristic = draw(st.sampled_from(["octile", "euclidean", "zero"]))
+    neighborhood = draw(st.sampled_from([4, 8]))
+    return blocked, cost, start, goal, weight, heuristic, neighborhood
+
+
+@settings(max_examples=150)
+@given(edge_problems())
+def test_engines_agree_and_stay_optimal_at_the_range_edges(problem):
+    blocked, cost, start, goal, weight, heuristic, neighborhood = problem
+    grid = Grid(blocked, cost)
+    result = both(grid, start, goal, weight=weight, heuristic=heuristic, neighborhood=neighborhood)
+    best = optimum(blocked, cost, start, goal, neighborhood)
+    if math.isinf(best):
+        assert result.status is gridnav.PlanStatus.NO_PATH
+        return
+    assert result.found and is_legal_walk(blocked, result.path, start, goal, neighborhood, "never")
+    if weight == 1.0:
+        assert result.cost == pytest.approx(best, rel=REL)
+    else:  # octile, euclidean and zero are consistent: at most weight x the optimum
+        assert result.cost <= weight * best * (1 + REL)
+
+
+def test_key_scale_is_a_power_of_two_whose_keys_fit_in_62_bits():
+    for min_cost in (1e-100, 3e-9, 1.0, 7.5, 1e99):
+        for span in (0.0, 1.0, 1e6, 2.0**31, 2.0**35, np.nextafter(MAX_F_SPAN, 0)):
+            scale = key_scale(min_cost, span)
+            mantissa, _ = math.frexp(scale)
+            assert mantissa == 0.5  # a power of two: multiplying by it is exact
+            assert priority_key(span * min_cost, scale) < 2**62  # the largest f's key fits
+            quantum = 1.0 / scale
+            assert quantum <= min_cost * 2.0**-20  # never coarser than 2**-20 of the smallest cost
+            if span <= 2.0**30:
+                assert quantum <= min_cost * 2.0**-30  # and 2**-30 of it wherever that fits
+    assert key_scale(1.0, 1e4) == 2.0**30  # unit costs: the quantum of the contract
+    for span in (MAX_F_SPAN, math.inf, math.nan):
+        with pytest.raises(gridnav.InvalidRequestError, match="orders them exactly below"):
+            key_scale(1.0, span)
+
+
+def test_costs_outside_the_accepted_range_are_refused_by_the_grid():
+    blocked = np.zeros((3, 3), dtype=bool)
+    for value in (1e300, 1e101, 1e-101, 5e-324):
+        with pytest.raises(gridnav.InvalidGridError, match=r"outside the accepted \[1e-100, 1e\+100\]"):
+            Grid(blocked, np.full((3, 3), value))
+    spread = np.ones((3, 3))
+    spread[1, 1] = 1e12  # 8 steps of up to 1e12: more than 2**40 times the smallest cost
+    with pytest.raises(gridnav.InvalidGridError, match=r"narrow the range of costs"):
+        Grid(blocked, spread)
+    Grid(blocked, np.full((3, 3), 1e100))  # the edges themselves are accepted
+    Grid(blocked, np.full((3, 3), 1e-100))
+
+
+@pytest.mark.parametrize("weight", [1e9, 1e308, 1e6 * (1 + 1e-15), 10**400])
+def test_weights_beyond_the_range_are_refused(weight):
+    with pytest.raises(gridnav.InvalidRequestError, match=r"weight must be a finite number >= 1 and at most 1e\+06"):
+        gridnav.plan(Grid(np.zeros((3, 3), dtype=bool)), (0, 0), (2, 2), weight=weight)
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_a_search_whose_keys_cannot_fit_is_refused_by_both_engines(backend):
+    """A 1 x 2.2M corridor with weight 1e6: weight * h reaches 2.2e12 > 2**41 steps."""
+    grid = Grid(np.zeros((1, 2_200_000), dtype=bool))
+    with pytest.raises(gridnav.InvalidRequestError, match=r"exactly below 2.2e\+12 \(2\*\*41\)"):
+        Planner(grid, weight=1e6, backend=backend)
+    assert Planner(grid, weight=1e5, backend=backend).plan((0, 0), (0, 9)).length == 9  # within the range
+    assert Planner(grid, algorithm="bfs", backend=backend).plan((0, 0), (0, 9)).length == 9  # BFS has no keys
+
+
+def test_max_expansions_beyond_int64_means_no_limit():
+    grid = Grid(np.zeros((5, 5), dtype=bool))
+    for limit in (2**63, 2**64 + 1, 10**30):
+        for backend in ("numba", "python"):
+            assert gridnav.plan(grid, (0, 0), (4, 4), max_expansions=limit, backend=backend).found
