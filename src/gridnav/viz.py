@@ -182,7 +182,11 @@ def plot_world_plan(
 
 
 def save_figure(ax: "Axes", path: Any, dpi: int = 120) -> None:
-    """Save the Axes' figure as PNG atomically and close it."""
+    """Save the Axes' figure as PNG atomically and close it.
+
+    ``path`` is a file name (written with the rules of :mod:`gridnav.io.atomic`)
+    or an :class:`gridnav.io.atomic.Output` reserved beforehand.
+    """
     import io
 
     from .io.atomic import atomic_write_bytes
@@ -192,7 +196,10 @@ def save_figure(ax: "Axes", path: Any, dpi: int = 120) -> None:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     plt.close(fig)
-    atomic_write_bytes(path, buffer.getvalue())
+    if hasattr(path, "commit"):
+        path.commit(buffer.getvalue())
+    else:
+        atomic_write_bytes(path, buffer.getvalue())
 
 
 def _trace_of(result: PlanResult, what: str):
@@ -268,9 +275,10 @@ def animate_search(
     """
     import os
     import tempfile
-    from pathlib import Path
 
     from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from .io.atomic import Output
     from matplotlib.colors import to_rgb
 
     trace = _trace_of(result, "animate_search")
@@ -308,19 +316,15 @@ def animate_search(
         return picture, line
 
     animation = FuncAnimation(fig, draw, frames=len(cuts), blit=False)
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=directory)
-    os.close(fd)
-    try:
-        animation.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    finally:
-        plt.close(fig)
+    with Output(path, "animation") as out:  # checked before the frames are drawn
+        try:
+            with tempfile.TemporaryDirectory(prefix="gridnav-gif-") as folder:
+                frames = os.path.join(folder, "search.gif")
+                animation.save(frames, writer=PillowWriter(fps=fps), dpi=dpi)
+                with open(frames, "rb") as f:
+                    out.commit(f.read())
+        finally:
+            plt.close(fig)
     return len(cuts)
 
 

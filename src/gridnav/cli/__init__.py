@@ -35,10 +35,50 @@ def cli() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point: user errors become one line on stderr and exit code 2."""
+    """Console entry point: user errors become one line on stderr and exit code 2.
+
+    SIGTERM and SIGHUP end the command the way Ctrl-C does, so an output file
+    being written is given up (no temporary file left behind).
+    """
+    restore = _exit_on_signals()
+    try:
+        _main(argv)
+    finally:
+        restore()
+
+
+def _exit_on_signals():
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    names = [n for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+    previous = {}
+
+    def leave(signum, frame):
+        raise SystemExit(128 + signum)
+
+    for name in names:
+        number = getattr(signal, name)
+        if signal.getsignal(number) is signal.SIG_IGN:  # e.g. SIGHUP under nohup: keep ignoring it
+            continue
+        previous[number] = signal.signal(number, leave)
+
+    def restore():
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+    return restore
+
+
+def _main(argv: list[str] | None) -> None:
     try:
         code = cli.main(args=argv, prog_name="gridnav", standalone_mode=False)
-    except click.exceptions.Abort:
+    except click.exceptions.Abort as err:
+        if isinstance(err.__cause__, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+            click.echo("gridnav: interrupted", err=True)
+            sys.exit(130)
         click.echo("gridnav: error: aborted", err=True)
         sys.exit(EXIT_BAD_INPUT)
     except click.exceptions.NoArgsIsHelpError as err:  # a bare `gridnav`: help is the answer

@@ -10,7 +10,8 @@ import click
 
 from ..options import OPTIONS, Option
 
-__all__ = ["PairType", "CELL", "POINT", "ValueChoice", "planning_options", "check_writable"]
+__all__ = ["PairType", "CELL", "POINT", "ValueChoice", "planning_options", "check_writable", "map_inputs",
+           "reserve_outputs"]
 
 
 class PairType(click.ParamType):
@@ -70,11 +71,43 @@ def planning_options(command: Any) -> Any:
 
 
 def check_writable(path: Path | None, what: str) -> None:
-    """Fail before planning when an output file cannot be written."""
-    if path is None:
+    """Fail before planning when an output file cannot be written (see :func:`reserve_outputs`)."""
+    if path is None or str(path) == "-":
         return
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise click.BadParameter(f"directory {str(parent)!r} does not exist; create it first", param_hint=what)
     if path.is_dir():
         raise click.BadParameter(f"{str(path)!r} is a directory; give a file name", param_hint=what)
+
+
+def map_inputs(map_path: Path) -> list[Path]:
+    """The files a command reads for a map: the map, and the image its map_server yaml names."""
+    inputs = [map_path]
+    if map_path.suffix.lower() in (".yaml", ".yml"):
+        from ..errors import GridnavError
+        from ..io.rosmap import read_map_yaml
+
+        try:
+            inputs.append(Path(read_map_yaml(map_path).image_path))
+        except GridnavError:
+            pass  # loading the map will say what is wrong with it
+    return inputs
+
+
+def reserve_outputs(outputs: dict[str, Path | None], inputs: list[Path]) -> dict[str, Any]:
+    """Check and reserve each output file before the work (:class:`gridnav.io.atomic.Output`).
+
+    Returns ``{option: Output}`` for the options given. An output that is one
+    of the inputs, names the same file as another output, or cannot be written
+    fails here; the reservations are given up when the command ends without
+    committing them (an error, an interrupt), so no file is left behind.
+    """
+    from ..io.atomic import Output, check_distinct
+
+    for what, path in outputs.items():
+        check_writable(path, what)
+    check_distinct(outputs.items())
+    ctx = click.get_current_context()
+    return {what: ctx.with_resource(Output(path, what, inputs=inputs))
+            for what, path in outputs.items() if path is not None}

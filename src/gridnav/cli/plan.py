@@ -9,7 +9,7 @@ import click
 
 from ..robot.costmap import DEFAULT_COST_SCALING
 from . import EXIT_NO_PATH, EXIT_OK, cli
-from ._params import CELL, POINT, check_writable, planning_options
+from ._params import CELL, POINT, map_inputs, planning_options, reserve_outputs
 
 OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 
@@ -36,16 +36,16 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 @click.option("--simplify", is_flag=True, help="Keep only the turns and the ends as waypoints.")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
+@click.option("--out", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), default=None,
               help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
-                   ".yaml nav_msgs/Path).")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
+                   ".yaml nav_msgs/Path); - for standard output (instead of the summary).")
+@click.option("--plot", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), default=None,
+              help="Draw the map, search and path to FILE.png (- for standard output).")
 def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
                  inflation_radius, cost_scaling, unknown, simplify, as_json, out, plot, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
     goal = None if not goal else goal[0] if len(goal) == 1 else list(goal)  # several --goal: the cheapest
     from ..io import load_map
-    from ..io.atomic import atomic_write_text
     from ..planner import Planner
 
     cell_form = start is not None or goal is not None
@@ -63,51 +63,52 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     if world_form:
         if robot_radius is None:
             raise click.UsageError("--start-xy/--goal-xy need --robot-radius R in metres (0 for a point robot)")
-        if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
+        if out is not None and str(out) != "-" and out.suffix.lower() not in OUT_SUFFIXES:
             raise click.BadParameter(f"{str(out)!r} must end in {', '.join(OUT_SUFFIXES)}", param_hint="--out")
-        check_writable(out, "--out")
-        check_writable(plot, "--plot")
+        files = reserve_outputs({"--out": out, "--plot": plot}, map_inputs(map_path))
         return _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, unknown, simplify, as_json, out, plot, plan_options)
+                           cost_scaling, unknown, simplify, as_json, out, plot, plan_options, files)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         raise click.UsageError(f"{', '.join(given)} apply to --start-xy/--goal-xy (metres), not to cells")
 
-    check_writable(out, "--out")
-    check_writable(plot, "--plot")
+    files = reserve_outputs({"--out": out, "--plot": plot}, map_inputs(map_path))
     grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
-    if as_json:
+    if _to_stdout(out, plot):
+        pass  # standard output carries the file instead of the summary
+    elif as_json:
         click.echo(json.dumps(record))
     else:
         click.echo(_summary(result))
         if result.goal_index is not None:
             click.echo(f"goal        {','.join(map(str, result.path[-1].tolist()))} (--goal number {result.goal_index + 1})")
     if out is not None:
-        atomic_write_text(out, json.dumps(record, indent=2) + "\n")
+        files["--out"].commit_text(json.dumps(record, indent=2) + "\n")
     if plot is not None:
         from ..viz import plot_plan, save_figure
 
         o = planner.options
         title = f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours: {result.status.value}"
         shown_goal = goal if not isinstance(goal, list) else tuple(result.path[-1]) if result else None
-        save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title), plot)
+        save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title), files["--plot"])
     return EXIT_OK if result else EXIT_NO_PATH
 
 
 def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, unknown, simplify, as_json, out, plot, plan_options) -> int:
+                cost_scaling, unknown, simplify, as_json, out, plot, plan_options, files) -> int:
     from ..robot import WorldPlanner
-    from ..io.atomic import atomic_write_text
 
     planner = WorldPlanner(map_path, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
                          simplify=simplify)
     record = route.to_dict()
-    if as_json:
+    if _to_stdout(out, plot):
+        pass  # standard output carries the file instead of the summary
+    elif as_json:
         click.echo(json.dumps(record))
     else:
         click.echo(_summary(route.result))
@@ -123,15 +124,19 @@ def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start
     if out is not None:
         from ..io.paths import format_path
 
-        atomic_write_text(out, format_path(route, out.suffix.lower()))
+        files["--out"].commit_text(format_path(route, out.suffix.lower() if str(out) != "-" else ".json"))
     if plot is not None:
         from ..viz import plot_world_plan, save_figure
 
         title = f"robot radius {robot_radius:g} m: {route.status.value}"
         if route:
             title += f", {route.length_m:.2f} m"
-        save_figure(plot_world_plan(route, title=title), plot)
+        save_figure(plot_world_plan(route, title=title), files["--plot"])
     return EXIT_OK if route else EXIT_NO_PATH
+
+
+def _to_stdout(*paths) -> bool:
+    return any(p is not None and str(p) == "-" for p in paths)
 
 
 def _summary(result) -> str:

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..errors import MapFormatError
+from ..errors import InvalidTypeError, MapFormatError
 from ..grid import Grid
 from .ascii import format_ascii_grid, parse_ascii_grid
 from .files import read_bytes
@@ -35,9 +35,19 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     options ``threshold``, ``unknown``, ``resolution``, ``origin``).
     Errors are :class:`gridnav.MapFormatError` naming the file and line or key.
     """
+    from .files import check_path
+
+    path = check_path(path)
     suffix = Path(path).suffix.lower()
     if suffix in READERS:
-        return READERS[suffix](path, **options)
+        reader = READERS[suffix]
+        names = _option_names(reader)
+        if names is not None and set(options) - names:
+            raise InvalidTypeError(
+                f"{path}: unknown options {sorted(set(options) - names)} for {suffix} maps; "
+                f"valid: {', '.join(sorted(names))}"
+            )
+        return reader(path, **options)
     if options:
         raise MapFormatError(
             f"options {sorted(options)} apply only to formats with their own reader ({', '.join(sorted(READERS)) or 'none'})",
@@ -47,6 +57,16 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     if data.lstrip()[:5] == b"type " or suffix == ".map":
         return parse_movingai_map(data, str(path))
     return parse_ascii_grid(data, str(path))
+
+
+def _option_names(reader: Callable[..., Grid]) -> set[str] | None:
+    """The keyword options a reader takes; None when it takes ``**options`` and checks them itself."""
+    import inspect
+
+    parameters = list(inspect.signature(reader).parameters.values())[1:]  # after the path
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters):
+        return None
+    return {p.name for p in parameters if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
 
 
 def format_movingai_map(grid: Grid) -> str:

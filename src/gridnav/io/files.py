@@ -1,30 +1,110 @@
-"""Reading a map file's bytes with errors that name the file and the fix."""
+"""Reading a map file's bytes with errors that name the file and the fix.
+
+Only regular files are read, and never more than a byte limit: a device
+(``/dev/zero`` would be read until memory runs out), a FIFO (opening one waits
+for a writer forever), a socket or a directory is refused before it is read.
+The file is checked with ``stat`` before it is opened, opened without blocking
+(``O_NONBLOCK``, so a FIFO swapped in meanwhile cannot hang the open), and
+checked again on the open descriptor; files that say they are empty but are
+not (``/proc`` files) are read up to the limit.
+"""
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
-from ..errors import MapFormatError
+from ..errors import InvalidTypeError, MapFormatError, shown
 
-__all__ = ["MAX_FILE_BYTES", "read_bytes"]
+__all__ = ["MAX_FILE_BYTES", "FileProblem", "check_path", "read_file", "read_bytes"]
 
 # Largest map file read into memory, a guard against pointing at the wrong file.
 MAX_FILE_BYTES = 1 << 30
 
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
 
-def read_bytes(path: str | Path) -> bytes:
-    """The bytes of a map file, or a :class:`MapFormatError` that names the file and the fix."""
-    p = Path(path)
+
+class FileProblem(Exception):
+    """Why a file cannot be read, in words for a message (``reason``); callers say which file."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+def check_path(path: object, what: str = "path") -> str:
+    """``path`` as a ``str``: a ``str`` or ``os.PathLike`` without null bytes, else an error naming it."""
+    if isinstance(path, os.PathLike):
+        path = os.fspath(path)
+    if not isinstance(path, str):
+        raise InvalidTypeError(f"{what} must be a file path (str or pathlib.Path), got {shown(path)}")
+    if "\0" in path:
+        raise MapFormatError(f"{what} contains a null byte; give a real file name", path=shown(path))
+    return path
+
+
+def _kind(mode: int) -> str | None:
+    """What a non-regular file is, or None for a regular file."""
+    if stat.S_ISREG(mode):
+        return None
+    for test, name in _KINDS:
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def _refuse(mode: int) -> None:
+    kind = _kind(mode)
+    if kind == "a directory":
+        raise FileProblem("is a directory; give the path of a map file")
+    if kind is not None:
+        raise FileProblem(f"is {kind}, not a regular file; gridnav reads maps from regular files only")
+
+
+def read_file(path: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of the regular file at ``path``, at most ``limit`` of them, or :class:`FileProblem`."""
+    if "\0" in path:
+        raise FileProblem("the path contains a null byte; give a real file name")
     try:
-        size = p.stat().st_size
-        if p.is_dir():
-            raise MapFormatError("is a directory; give the path of a map file", path=path)
-        if size > MAX_FILE_BYTES:
-            raise MapFormatError(f"file is {size} bytes, larger than the {MAX_FILE_BYTES} accepted", path=path)
-        return p.read_bytes()
+        _refuse(os.stat(path).st_mode)
+        flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+        fd = os.open(path, flags)
+        try:
+            info = os.fstat(fd)
+            _refuse(info.st_mode)  # the file may have been replaced since the stat
+            if info.st_size > limit:
+                raise FileProblem(f"file is {info.st_size} bytes, larger than the {limit} accepted")
+            chunks = []
+            total = 0
+            while True:  # st_size can be 0 (or wrong) for special files: read to the limit
+                chunk = os.read(fd, min(1 << 24, limit + 1 - total))
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                total += len(chunk)
+                if total > limit:
+                    raise FileProblem(f"file is larger than the {limit} bytes accepted")
+            return b"".join(chunks)
+        finally:
+            os.close(fd)
     except FileNotFoundError:
-        raise MapFormatError("no such file; check the path", path=path) from None
+        raise FileProblem("no such file; check the path") from None
     except PermissionError:
-        raise MapFormatError("permission denied reading the file", path=path) from None
+        raise FileProblem("permission denied reading the file") from None
+    except IsADirectoryError:
+        raise FileProblem("is a directory; give the path of a map file") from None
     except OSError as err:
-        raise MapFormatError(f"cannot read the file ({err.strerror or err})", path=path) from None
+        raise FileProblem(f"cannot read the file ({err.strerror or err})") from None
+    except (ValueError, OverflowError) as err:  # e.g. a path too long for the platform
+        raise FileProblem(f"cannot read the file ({err})") from None
+
+
+def read_bytes(path: str | Path, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a map file, or a :class:`MapFormatError` that names the file and the fix."""
+    text = check_path(path)
+    try:
+        return read_file(text, limit)
+    except FileProblem as problem:
+        raise MapFormatError(problem.reason, path=text) from None

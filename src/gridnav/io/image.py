@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFormatError
+from .._memory import check_fits
+from ..errors import GridnavError, MapFormatError, shown
 from ..grid import Grid
 
 __all__ = ["Pixels", "read_pixels", "load_image_map", "IMAGE_SUFFIXES", "UNKNOWN_POLICIES", "blocked_with_unknown"]
@@ -60,7 +61,7 @@ class _MapError:
     def __call__(self, message: str) -> MapFormatError:
         if self.yaml_path is None:
             return MapFormatError(message, path=self.image_path)
-        return MapFormatError(f"image {str(self.image_path)!r}: {message}", path=self.yaml_path, key=self.key)
+        return MapFormatError(f"image {shown(str(self.image_path))}: {message}", path=self.yaml_path, key=self.key)
 
 
 def read_pixels(path: str | Path, *, yaml_path: str | Path | None = None, key: str | None = "image") -> Pixels:
@@ -73,24 +74,17 @@ def read_pixels(path: str | Path, *, yaml_path: str | Path | None = None, key: s
     """
     from PIL import Image
 
-    from .files import MAX_FILE_BYTES
+    from .files import FileProblem, check_path, read_file
 
-    image_path = Path(path)
+    image_path = Path(check_path(path, "image path"))
     error = _MapError(image_path, yaml_path, key)
     try:
-        if image_path.is_dir():
-            raise error("is a directory, not an image file")
-        size = image_path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise error(f"file is {size} bytes, larger than the {MAX_FILE_BYTES} accepted")
-        data = image_path.read_bytes()
-    except FileNotFoundError:
-        hint = " (a relative image path is relative to the yaml file's folder)" if yaml_path is not None else ""
-        raise error(f"no such file; check the path{hint}") from None
-    except PermissionError:
-        raise error("permission denied reading the file") from None
-    except OSError as err:
-        raise error(f"cannot read the file ({err.strerror or err})") from None
+        data = read_file(str(image_path))
+    except FileProblem as problem:
+        hint = ""
+        if yaml_path is not None and problem.reason.startswith("no such file"):
+            hint = " (a relative image path is relative to the yaml file's folder)"
+        raise error(problem.reason + hint) from None
     if not data:
         raise error("file is empty; expected a PGM or PNG image")
     try:
@@ -98,18 +92,21 @@ def read_pixels(path: str | Path, *, yaml_path: str | Path | None = None, key: s
             # Pillow warns between 1x and 2x its pixel limit and raises above; both are refused here.
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             with Image.open(io.BytesIO(data)) as img:
+                width, height = img.size
+                # The decoded pixels and their float channels: about 32 bytes per pixel at the peak.
+                check_fits(f"the {width}x{height} image", 32 * width * height, "use a smaller or coarser map image")
                 img.load()
                 return _channels(img, error)
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as err:
         raise error(f"refused as a possible decompression bomb: {err}") from None
-    except MapFormatError:
+    except GridnavError:
         raise
     except Image.UnidentifiedImageError:
         raise error("not an image Pillow can read (expected PGM, PNG or another raster format)") from None
     except MemoryError:
         raise error("the image is too large to decode in memory") from None
     except Exception as err:  # noqa: BLE001 - a decoder fed untrusted bytes raises many types; all mean "bad image"
-        raise error(f"truncated or corrupt image ({type(err).__name__}: {err})") from None
+        raise error(f"truncated or corrupt image ({type(err).__name__}: {shown(str(err))[1:-1]})") from None
 
 
 def _channels(img, error: _MapError) -> Pixels:
@@ -140,7 +137,7 @@ def _channels(img, error: _MapError) -> Pixels:
 
 def blocked_with_unknown(occupied: np.ndarray, unknown: np.ndarray, policy: str, path: str | Path) -> np.ndarray:
     """The planning mask: occupied cells, plus the unknown ones when ``policy`` is ``"blocked"``."""
-    if policy not in UNKNOWN_POLICIES:
+    if not isinstance(policy, str) or policy not in UNKNOWN_POLICIES:
         from ..errors import UnknownOptionError
 
         raise UnknownOptionError("unknown policy", policy, UNKNOWN_POLICIES)
@@ -172,9 +169,9 @@ def load_image_map(
     """
     if isinstance(threshold, bool) or not isinstance(threshold, (int, float)) or not (0 < threshold <= 1):
         raise MapFormatError(
-            f"threshold must be a brightness in (0, 1] below which a pixel is blocked, got {threshold!r}", path=path
+            f"threshold must be a brightness in (0, 1] below which a pixel is blocked, got {shown(threshold)}", path=path
         )
-    if unknown not in UNKNOWN_POLICIES:
+    if not isinstance(unknown, str) or unknown not in UNKNOWN_POLICIES:
         from ..errors import UnknownOptionError
 
         raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import MapFormatError
+from ..errors import MapFormatError, shown
 from ..grid import Grid
 from .files import read_bytes
 
@@ -142,7 +142,7 @@ def load_scenarios(path: str | Path) -> list[Scenario]:
     except ValueError:
         version = math.nan
     if version != 1.0:
-        raise MapFormatError(f"unsupported scenario version {head[1]!r}; gridnav reads version 1 and 1.0", path=path, line=1)
+        raise MapFormatError(f"unsupported scenario version {shown(head[1])}; gridnav reads version 1 and 1.0", path=path, line=1)
     scenarios = []
     for number, text in enumerate(lines[1:], start=2):
         if not text.strip():

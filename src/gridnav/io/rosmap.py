@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import MapFormatError
-from ..grid import Grid
+from ..errors import MapFormatError, shown
+from ..grid import MAX_ORIGIN_CELLS, MAX_RESOLUTION, MIN_RESOLUTION, Grid
 from .image import UNKNOWN_POLICIES, blocked_with_unknown, read_pixels
 
 __all__ = [
@@ -55,6 +55,9 @@ OCC_UNKNOWN = -1
 MAX_YAW_RAD = 1e-9
 # Largest yaml file read: a map description is a few lines.
 MAX_YAML_BYTES = 1 << 20
+# Deepest nesting and most values (counting every use of an alias in full) a map yaml may have.
+MAX_YAML_DEPTH = 32
+MAX_YAML_VALUES = 10_000
 
 
 @dataclass(frozen=True)
@@ -80,8 +83,88 @@ def _number(doc: dict, key: str, path: str, what: str) -> float:
         except ValueError:
             pass
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MapFormatError(f"must be {what}, got {doc[key]!r}", path=path, key=key)
+        raise MapFormatError(f"must be {what}, got {shown(doc[key])}", path=path, key=key)
     return float(value)
+
+
+class _YamlLimit(Exception):
+    """A map yaml nested too deeply or expanding, through aliases, to too many values."""
+
+
+_LOADER = None
+
+
+def _bounded_loader():
+    """A PyYAML ``SafeLoader`` that refuses deep nesting and alias expansion (made once, on first use).
+
+    Composition is recursive in PyYAML (a document nested 5000 deep raised
+    ``RecursionError``); aliases cost nothing to load but a "billion laughs"
+    document expands to 9**n values for whatever walks it (``repr`` in an error
+    message took gigabytes). Both are refused before any object is built.
+    """
+    global _LOADER
+    if _LOADER is None:
+        import yaml
+
+        class BoundedLoader(yaml.SafeLoader):
+            depth = 0
+
+            def compose_node(self, parent, index):
+                self.depth += 1
+                try:
+                    if self.depth > MAX_YAML_DEPTH:
+                        raise _YamlLimit(f"nested more than {MAX_YAML_DEPTH} levels deep; a map yaml is a flat mapping")
+                    return super().compose_node(parent, index)
+                finally:
+                    self.depth -= 1
+
+        _LOADER = BoundedLoader
+    return _LOADER
+
+
+def _expanded_values(node, sizes: dict[int, int]) -> int:
+    """Values the node stands for once every alias is expanded (memoised: each node is walked once)."""
+    known = sizes.get(id(node))
+    if known is not None:
+        return known
+    sizes[id(node)] = MAX_YAML_VALUES + 1  # a node that contains itself expands without end
+    total = 1
+    if isinstance(node.value, list):
+        for item in node.value:
+            for child in (item if isinstance(item, tuple) else (item,)):
+                total += _expanded_values(child, sizes)
+                if total > MAX_YAML_VALUES:
+                    break
+    sizes[id(node)] = total
+    return total
+
+
+def _load_yaml(data: bytes, path: str) -> Any:
+    """``yaml.safe_load`` of a map yaml with nesting and alias expansion bounded; errors name the file."""
+    import yaml
+
+    loader = None
+    try:
+        loader = _bounded_loader()(data)  # reads the encoding and the first characters already
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        if _expanded_values(node, {}) > MAX_YAML_VALUES:
+            raise _YamlLimit(f"expands to more than {MAX_YAML_VALUES} values through aliases; a map yaml has a few keys")
+        return loader.construct_document(node)
+    except _YamlLimit as err:
+        raise MapFormatError(f"not a map yaml: {err}", path=path) from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise MapFormatError(f"not valid YAML: {shown(str(problem))[1:-1]}", path=path,
+                             line=None if mark is None else mark.line + 1) from None
+    except (ValueError, TypeError, OverflowError, RecursionError, MemoryError) as err:
+        # e.g. an integer of more digits than Python converts, or an unhashable mapping key
+        raise MapFormatError(f"not a map yaml: {shown(str(err))[1:-1]}", path=path) from None
+    finally:
+        if loader is not None:
+            loader.dispose()
 
 
 def read_map_yaml(path: str | Path) -> MapMetadata:
@@ -92,20 +175,11 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
     ``[x, y, yaw]`` or has a yaw other than 0, a threshold outside [0, 1] or
     ``free_thresh >= occupied_thresh``, an unknown ``mode``.
     """
-    import yaml
+    from .files import check_path, read_bytes
 
-    from .files import read_bytes
-
-    path = str(path)
-    data = read_bytes(path)
-    if len(data) > MAX_YAML_BYTES:
-        raise MapFormatError(f"file is {len(data)} bytes; a map yaml is a few lines (is this the right file?)", path=path)
-    try:
-        doc = yaml.safe_load(data)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise MapFormatError(f"not valid YAML: {problem}", path=path, line=None if mark is None else mark.line + 1) from None
+    path = check_path(path)
+    data = read_bytes(path, MAX_YAML_BYTES)
+    doc = _load_yaml(data, path)
     if not isinstance(doc, dict):
         kind = "empty" if doc is None else f"a {type(doc).__name__}"
         raise MapFormatError(
@@ -117,16 +191,19 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
 
     image = doc["image"]
     if not isinstance(image, str) or not image.strip():
-        raise MapFormatError(f"must be the file name of the map image, got {image!r}", path=path, key="image")
+        raise MapFormatError(f"must be the file name of the map image, got {shown(image)}", path=path, key="image")
+    if "\0" in image:
+        raise MapFormatError(f"contains a null byte, so names no file: {shown(image)}", path=path, key="image")
     image_path = image if os.path.isabs(image) else os.path.join(os.path.dirname(path), image)
 
-    resolution = _number(doc, "resolution", path, "a number of metres per pixel > 0")
-    if resolution <= 0:
-        raise MapFormatError(f"must be a number of metres per pixel > 0, got {doc['resolution']!r}", path=path, key="resolution")
+    what = f"a number of metres per pixel in [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}]"
+    resolution = _number(doc, "resolution", path, what)
+    if not MIN_RESOLUTION <= resolution <= MAX_RESOLUTION:
+        raise MapFormatError(f"must be {what}, got {shown(doc['resolution'])}", path=path, key="resolution")
 
     origin = doc["origin"]
     if not isinstance(origin, (list, tuple)) or len(origin) != 3:
-        raise MapFormatError(f"must be [x, y, yaw] (3 numbers), got {origin!r}", path=path, key="origin")
+        raise MapFormatError(f"must be [x, y, yaw] (3 numbers), got {shown(origin)}", path=path, key="origin")
     values = []
     for v in origin:
         if isinstance(v, str):
@@ -134,10 +211,20 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
                 v = float(v)
             except ValueError:
                 pass
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise MapFormatError(f"must be [x, y, yaw] (3 finite numbers), got {origin!r}", path=path, key="origin")
+        try:
+            finite = not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+        except OverflowError:  # an int too large for a float
+            finite = False
+        if not finite:
+            raise MapFormatError(f"must be [x, y, yaw] (3 finite numbers), got {shown(origin)}", path=path, key="origin")
         values.append(float(v))
     ox, oy, yaw = values
+    reach = MAX_ORIGIN_CELLS * resolution
+    if max(abs(ox), abs(oy)) > reach:
+        raise MapFormatError(
+            f"x and y must be within 2**32 pixels ({reach:g} m) of the world origin, got {shown(origin)}; "
+            "farther out floating point cannot tell neighbouring pixels apart", path=path, key="origin",
+        )
     if abs(yaw) > MAX_YAW_RAD:
         raise MapFormatError(
             f"yaw {yaw:g} rad is not supported: gridnav's world coordinates are not rotated; "
@@ -148,13 +235,13 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
     if isinstance(negate, str) and negate.strip() in ("0", "1"):
         negate = int(negate)
     if not (isinstance(negate, bool) or (isinstance(negate, int) and negate in (0, 1))):
-        raise MapFormatError(f"must be 0 or 1 (or false/true), got {negate!r}", path=path, key="negate")
+        raise MapFormatError(f"must be 0 or 1 (or false/true), got {shown(negate)}", path=path, key="negate")
 
     occupied = _number(doc, "occupied_thresh", path, "a number in [0, 1]")
     free = _number(doc, "free_thresh", path, "a number in [0, 1]")
     for key, value in (("occupied_thresh", occupied), ("free_thresh", free)):
         if not 0 <= value <= 1:
-            raise MapFormatError(f"must be in [0, 1], got {doc[key]!r}", path=path, key=key)
+            raise MapFormatError(f"must be in [0, 1], got {shown(doc[key])}", path=path, key=key)
     if free >= occupied:
         raise MapFormatError(
             f"free_thresh {free:g} must be smaller than occupied_thresh {occupied:g}", path=path, key="free_thresh"
@@ -163,8 +250,8 @@ def read_map_yaml(path: str | Path) -> MapMetadata:
     mode = doc.get("mode", "trinary")
     if mode is None:
         mode = "trinary"
-    if mode not in MAP_MODES:
-        raise MapFormatError(f"unknown mode {mode!r}; valid values: {', '.join(MAP_MODES)}", path=path, key="mode")
+    if not isinstance(mode, str) or mode not in MAP_MODES:
+        raise MapFormatError(f"unknown mode {shown(mode)}; valid values: {', '.join(MAP_MODES)}", path=path, key="mode")
 
     return MapMetadata(path, image_path, resolution, (ox, oy), yaw, bool(negate), occupied, free, mode)
 
@@ -223,7 +310,7 @@ def load_ros_map(path: str | Path, *, unknown: str = "blocked") -> Grid:
     >>> grid.blocked.tolist(), grid.unknown.tolist(), grid.origin
     ([[False, True, True]], [[False, False, True]], (-1.0, 2.0))
     """
-    if unknown not in UNKNOWN_POLICIES:
+    if not isinstance(unknown, str) or unknown not in UNKNOWN_POLICIES:
         from ..errors import UnknownOptionError
 
         raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
