@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench
+.PHONY: demo test test-fast venv clean bench fuzz soak bench-threads
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -28,6 +28,17 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+
+# The loader fuzz tests with many more mutated files (about 20 minutes on 2 cores); not in CI.
+fuzz: $(STAMP)
+	GRIDNAV_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_fuzz_loaders.py
+
+# Threads: 2 threads against 1 on one Planner, and 10^6 queries from 2 threads (RSS, every path checked).
+bench-threads: $(STAMP)
+	$(BIN)/python bench/threads.py
+
+soak: $(STAMP)
+	$(BIN)/python bench/soak.py
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
