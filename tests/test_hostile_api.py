@@ -201,3 +201,19 @@ def test_anything_thrown_at_the_api_is_a_gridnav_error_or_a_plan(where, value, o
         assert len(str(err)) < 400, str(err)  # a short line, whatever the value was
     except Exception as err:  # noqa: BLE001
         pytest.fail(f"{where}={value!r} raised {type(err).__name__}: {err}")
+
+
+def test_loader_misuse_is_a_gridnav_error_of_the_old_kind(tmp_path):
+    from PIL import Image
+
+    Image.fromarray(np.full((3, 3), 255, dtype=np.uint8)).save(tmp_path / "x.png")
+    with pytest.raises(gridnav.InvalidTypeError, match=r"unknown options \['bogus'\] for \.png maps") as info:
+        gridnav.load_map(tmp_path / "x.png", bogus=1)
+    assert isinstance(info.value, TypeError)
+    for path in (3, None, b"x.map", ["x.map"]):
+        with pytest.raises(gridnav.InvalidTypeError, match="must be a file path"):
+            gridnav.load_map(path)
+    with pytest.raises(gridnav.MapFormatError, match="null byte"):
+        gridnav.load_map(str(tmp_path / "x\0.map"))
+    with pytest.raises(gridnav.UnknownOptionError):
+        gridnav.load_map(tmp_path / "x.png", unknown=np.array(["free"]))
