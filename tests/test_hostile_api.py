@@ -22,7 +22,7 @@ GRID = Grid(np.zeros((6, 7), dtype=bool), resolution=0.5, origin=(1.0, -2.0))
 
 # --- cells ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize("cell", [{5, 2}, {0: 1, 1: 2}, b"\x01\x02", bytearray(b"\x01\x02"), "12", (1.0, 2),
-                                  (True, 1), (1, np.True_), np.array([1.0, 2.0]), np.array([[1, 2]]),
+                                  (True, 1), (1, np.True_), np.array([1.0, 2.0]),
                                   np.array([1, 2, 3]), iter([1, 2]), (1, 2, 3), (1,), 3, None, memoryview(b"ab")])
 def test_things_that_are_not_cells_are_refused(cell):
     with pytest.raises(gridnav.InvalidRequestError, match="start must be a \\(row, col\\) pair of integers"):
@@ -33,6 +33,14 @@ def test_things_that_are_not_cells_are_refused(cell):
                                   np.array([2, 5], dtype=np.int16), range(2, 8, 3)])
 def test_sequences_of_two_integers_and_integer_arrays_are_cells(cell):
     assert gridnav.plan(GRID, cell, (0, 0)).path[0].tolist() == [2, 5]
+
+
+@pytest.mark.parametrize("cells", [[(1, 2), {3, 4}], [(1, 2), b"\x03\x04"], [(1, 2), (1.0, 3)], [[1, 2], {0: 1, 1: 3}],
+                                   np.array([[1.0, 2.0]]), np.array([[1, 2, 3]])])
+def test_lists_of_cells_hold_only_cells(cells):
+    """Several starts: each entry is held to the rules of one cell; an (N, 2) array must hold integers."""
+    with pytest.raises(gridnav.InvalidRequestError, match="start"):
+        gridnav.plan(GRID, cells, (1, 1))
 
 
 def test_a_set_is_not_read_in_its_own_order():

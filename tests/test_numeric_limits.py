@@ -40,7 +40,7 @@ def both(grid, start, goal, **options):
 
 
 @pytest.mark.parametrize(("seed", "scale"), [(1, 1e8), (1, 1e-9), (26, 1e-10), (1, 1e-12), (1, 1e-90), (1, 1e90)])
-@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra", "bidirectional_astar"])
 def test_cost_scale_changes_neither_the_answer_nor_the_agreement(seed, scale, algorithm):
     """Seed 1 is the issue's map (costs of 1e8 gave 1.32x the optimum with numba); on seed 26 costs
     of 1e-10 gave 1.039x with both engines under the fixed 2**-30 quantum."""
@@ -146,3 +146,24 @@ def test_max_expansions_beyond_int64_means_no_limit():
     for limit in (2**63, 2**64 + 1, 10**30):
         for backend in ("numba", "python"):
             assert gridnav.plan(grid, (0, 0), (4, 4), max_expansions=limit, backend=backend).found
+
+
+@pytest.mark.parametrize("scale", [1e8, 1e-10, 1e-90, 1e90])
+@pytest.mark.parametrize("queue", ["heap", "buckets"])
+def test_distance_fields_follow_the_cost_scale_in_both_engines(scale, queue):
+    """Distance fields order their keys by the same quantum: exact at any accepted cost scale."""
+    from gridnav._kernels.fields import compiled_field
+    from gridnav.search.fields import dijkstra_field
+
+    rng = np.random.default_rng(1)
+    blocked = rng.random((30, 30)) < 0.25
+    blocked[0, 0] = False
+    cost = rng.uniform(1, 5, blocked.shape) * scale
+    grid = Grid(blocked, cost)
+    fast, fast_near = compiled_field(grid, ((0, 0),), 8, "never", "from_sources", None, queue=queue)
+    slow, slow_near = dijkstra_field(grid, ((0, 0),), 8, "never", "from_sources", None)
+    assert np.array_equal(fast, slow) and np.array_equal(fast_near, slow_near)
+    best = distances_from(blocked, (0, 0), 8, "never", cost)
+    reached = np.isfinite(best)
+    assert np.array_equal(np.isfinite(slow), reached)
+    np.testing.assert_allclose(slow[reached], best[reached], rtol=REL)

@@ -34,7 +34,7 @@ from .errors import InvalidRequestError
 
 __all__ = [
     "QUANTUM_BITS", "QUANTUM_SCALE", "COARSEST_QUANTUM_BITS", "MAX_COST_SPAN", "MAX_F_SPAN",
-    "priority_key", "cost_span", "key_scale", "search_key_scale",
+    "priority_key", "cost_span", "key_scale", "search_key_scale", "field_key_scale",
 ]
 
 QUANTUM_BITS = 30
@@ -96,3 +96,8 @@ def search_key_scale(grid, options) -> float:
     h_max = HEURISTICS[options.effective_heuristic].function(grid.rows - 1, grid.cols - 1)
     span = cost_span(grid.free_count, grid.min_cost, grid.max_cost) + options.weight * h_max
     return key_scale(grid.min_cost, span)
+
+
+def field_key_scale(grid) -> float:
+    """:func:`key_scale` for a distance field on ``grid`` (every engine calls this): ``g`` only, no ``h``."""
+    return key_scale(grid.min_cost, cost_span(grid.free_count, grid.min_cost, grid.max_cost))

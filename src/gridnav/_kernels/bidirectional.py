@@ -20,13 +20,14 @@ import math
 import numpy as np
 
 from ..geometry import king_length
+from ..tiebreak import search_key_scale
 from ._jit import njit
 from .engine import KernelSearch
 from .events import NAN, record
 from .heap import ROOT, heap_rows, pop, push
 from .keys import estimate, key
 from .layout import (
-    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, F_H_SCALE, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS,
+    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, F_H_SCALE, F_KEY_SCALE, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS,
     I_EXPANDED, I_GEN, I_GOAL, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_SIZE, I_START,
     I_STARTED, I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
 )
@@ -67,6 +68,7 @@ def bidirectional_astar(moves, cost, offsets, steps, ints, floats, stamp_f, g_f,
     seen = 2 * ints[I_GEN]
     closed = seen + 1
     h_scale = floats[F_H_SCALE]
+    key_scale = floats[F_KEY_SCALE]
     room = ev_kind.shape[0] - EVENTS_PER_EXPANSION
 
     expanded = ints[I_EXPANDED]
@@ -86,14 +88,14 @@ def bidirectional_astar(moves, cost, offsets, steps, ints, floats, stamp_f, g_f,
         stamp_f[start] = seen
         g_f[start] = 0.0
         parent_f[start] = -1
-        size_f = push(heap_f, no_pos, 0, key(h0), key(h0), counter, start)
+        size_f = push(heap_f, no_pos, 0, key(h0, key_scale), key(h0, key_scale), counter, start)
         counter += 1
         if tracing:
             events = record(ev_kind, ev_cell, ev_parent, ev_value, events, EV_OPEN, start, -1, 0.0, h0, h0)
         stamp_b[goal] = seen
         g_b[goal] = 0.0
         parent_b[goal] = -1
-        size_b = push(heap_b, no_pos, 0, key(h0), key(h0), counter, goal)
+        size_b = push(heap_b, no_pos, 0, key(h0, key_scale), key(h0, key_scale), counter, goal)
         counter += 1
         if tracing:
             events = record(ev_kind, ev_cell, ev_parent, ev_value, events, EV_OPEN, goal, -1, 0.0, h0, h0)
@@ -118,7 +120,7 @@ def bidirectional_astar(moves, cost, offsets, steps, ints, floats, stamp_f, g_f,
             status = FOUND if meet >= 0 else NO_PATH
             break
         # 3) The stopping rule: no path through either open list can beat mu.
-        if meet >= 0 and key(best) <= max(heap_f[ROOT, 0], heap_b[ROOT, 0]):
+        if meet >= 0 and key(best, key_scale) <= max(heap_f[ROOT, 0], heap_b[ROOT, 0]):
             status = FOUND
             break
         if done >= budget:
@@ -193,7 +195,7 @@ def bidirectional_astar(moves, cost, offsets, steps, ints, floats, stamp_f, g_f,
                 parent_f[v] = node
                 h = estimate(hcode, abs(vr - goal_r), abs(vc - goal_c)) * h_scale
                 f = new_g + h
-                size_f = push(heap_f, no_pos, size_f, key(f), key(h), counter, v)
+                size_f = push(heap_f, no_pos, size_f, key(f, key_scale), key(h, key_scale), counter, v)
                 if other_known and new_g + g_b[v] < best:
                     best = new_g + g_b[v]
                     meet = v
@@ -215,7 +217,7 @@ def bidirectional_astar(moves, cost, offsets, steps, ints, floats, stamp_f, g_f,
                 parent_b[v] = node
                 h = estimate(hcode, abs(vr - start_r), abs(vc - start_c)) * h_scale
                 f = new_g + h
-                size_b = push(heap_b, no_pos, size_b, key(f), key(h), counter, v)
+                size_b = push(heap_b, no_pos, size_b, key(f, key_scale), key(h, key_scale), counter, v)
                 if other_known and new_g + g_f[v] < best:
                     best = new_g + g_f[v]
                     meet = v
@@ -277,11 +279,14 @@ def joined_path(parent_f, parent_b, meet, width):
 class BidirectionalAStarKernel(KernelSearch):
     """Drives :func:`bidirectional_astar` for one grid and options."""
 
+    def _configure(self, template: np.ndarray) -> None:
+        self.floats[F_KEY_SCALE] = search_key_scale(self.grid, self.options)  # refuses as the reference does
+
     def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
         return {
             "stamp_b": np.zeros(cells, dtype=np.int32),
             "g_b": np.empty(cells, dtype=np.float64),
-            "parent_b": np.empty(cells, dtype=np.int32),
+            "parent_b": np.empty(cells, dtype=self.index_dtype),
             "heap_f": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16))),
             "heap_b": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16))),
             "side_state": np.zeros(N_SIDE_STATE, dtype=np.int64),

@@ -63,7 +63,7 @@ INITIAL_HEAP_ROWS = 4096
 
 
 @njit(cache=True)
-def field_kernel(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_cost, limit,
+def field_kernel(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_cost, limit, key_scale,
                  dist, nearest, closed, pos, heap, state):
     """Fill ``dist`` and ``nearest`` (padded, ``dist`` starting at inf); return ``DONE`` or ``HEAP_FULL``.
 
@@ -76,7 +76,7 @@ def field_kernel(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
     counter = state[S_COUNTER]
     # 1) Every source enters the open list with G = 0.
     if state[S_STARTED] == 0:
-        zero = key(0.0)
+        zero = key(0.0, key_scale)
         for i in range(sources.size):
             s = sources[i]
             dist[s] = 0.0
@@ -114,7 +114,7 @@ def field_kernel(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
             old = dist[v]
             if new_g > limit or new_g >= old:
                 continue
-            fk = key(new_g)
+            fk = key(new_g, key_scale)
             if old == np.inf:
                 size = push(heap, pos, size, fk, 0, counter, v)
             else:
@@ -130,7 +130,7 @@ def field_kernel(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
 
 
 @njit(cache=True)
-def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_cost, limit, width_key,
+def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_cost, limit, key_scale, width_key,
                  dist, nearest, closed, bucket_key, bucket_cell, bucket_size, current, state):
     """:func:`field_kernel`'s field through the ring of buckets (module docstring); ``DONE`` or ``HEAP_FULL``.
 
@@ -143,7 +143,7 @@ def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
     capacity = bucket_key.shape[1]
     if state[S_STARTED] == 0:
         # 1) Every source enters the open list with G = 0 (bucket 0, in order).
-        zero = key(0.0)
+        zero = key(0.0, key_scale)
         for i in range(sources.size):
             s = sources[i]
             dist[s] = 0.0
@@ -217,8 +217,8 @@ def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
             old = dist[v]
             if new_g > limit or new_g >= old:
                 continue
-            fk = key(new_g)
-            if old == np.inf or fk < key(old):  # on a tie the older entry pops first: no new one
+            fk = key(new_g, key_scale)
+            if old == np.inf or fk < key(old, key_scale):  # on a tie the older entry pops first: no new one
                 b = (fk // width_key) % n_buckets
                 j = bucket_size[b]
                 bucket_key[b, j] = fk
@@ -239,7 +239,7 @@ def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
 def bucket_ring(grid, neighborhood: int) -> tuple[int, int] | None:
     """``(W, B)``: the bucket width (in key units) and ring size for ``grid``, or None (use the heap)."""
     from ..neighborhoods import neighbor_offsets
-    from ..tiebreak import priority_key
+    from ..tiebreak import field_key_scale, priority_key
 
     free = ~grid.blocked
     if grid.cost is None:
@@ -248,10 +248,11 @@ def bucket_ring(grid, neighborhood: int) -> tuple[int, int] | None:
         costs = grid.cost[free]
         cheapest, dearest = float(costs.min()), float(costs.max())
     longest = max(step for _, _, step in neighbor_offsets(neighborhood))
-    width = priority_key(cheapest) // 2  # a move costs at least 2W - 1 in keys: it always leaves its bucket
+    scale = field_key_scale(grid)
+    width = priority_key(cheapest, scale) // 2  # a move costs at least 2W - 1 in keys: it always leaves its bucket
     if width < 1:
         return None
-    n_buckets = priority_key(longest * dearest) // width + 3
+    n_buckets = priority_key(longest * dearest, scale) // width + 3
     return (width, n_buckets) if n_buckets <= MAX_BUCKETS else None
 
 
@@ -267,12 +268,13 @@ def compiled_field(grid, sources, neighborhood: int, corner_cutting: str, direct
     rows, cols = grid.shape
     padded = np.array([(r + 1) * m.width + c + 1 for r, c in sources], dtype=np.int64)
     dist = np.full(m.cells, np.inf)
-    nearest = np.full(m.cells, -1, dtype=np.int32)
+    index = np.int32 if m.cells <= 2**31 - 1 else np.int64
+    nearest = np.full(m.cells, -1, dtype=index)
     closed = np.zeros(m.cells, dtype=np.uint8)
     state = np.zeros(N_STATE, dtype=np.int64)
     limit = np.inf if max_cost is None else float(max_cost)
     common = (m.moves, m.cost, m.offsets, m.steps, neighborhood, padded, direction == "to_sources",
-              grid.cost is not None, limit)
+              grid.cost is not None, limit, field_key_scale(grid))
     ring = None if queue == "heap" else bucket_ring(grid, neighborhood)
     if ring is not None:
         width, n_buckets = ring
@@ -286,7 +288,7 @@ def compiled_field(grid, sources, neighborhood: int, corner_cutting: str, direct
             keys, cells = _widen(keys, capacity), _widen(cells, capacity)
             current = np.concatenate([current, np.empty(capacity - len(current), dtype=np.int64)])
     else:
-        pos = np.empty(m.cells, dtype=np.int32)
+        pos = np.empty(m.cells, dtype=index)
         heap = heap_rows(max(16, min(m.cells, INITIAL_HEAP_ROWS)))
         while field_kernel(*common, dist, nearest, closed, pos, heap, state) == HEAP_FULL:
             grown = heap_rows(2 * (heap.shape[0] - 1))

@@ -12,7 +12,7 @@ import numpy as np
 from ..options import OPTIONS
 from ..search.fields import FIELD_DIRECTIONS
 from . import EXIT_OK, cli
-from ._params import CELL, ValueChoice, check_writable
+from ._params import CELL, ValueChoice, map_inputs, reserve_outputs
 
 OUT_SUFFIXES = (".npy", ".png")
 
@@ -42,11 +42,10 @@ def field_command(map_path: Path, sources, out: Path, direction, max_cost, neigh
     """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out."""
     from ..fields import distance_field
     from ..io import load_map
-    from ..io.atomic import atomic_write_bytes
 
     if out.suffix.lower() not in OUT_SUFFIXES:
         raise click.BadParameter(f"{str(out)!r} must end in {' or '.join(OUT_SUFFIXES)}", param_hint="--out")
-    check_writable(out, "--out")
+    files = reserve_outputs({"--out": out}, map_inputs(map_path))  # never the map, a device or a link's target
     grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
     field = distance_field(grid, sources[0] if len(sources) == 1 else list(sources), neighborhood=neighborhood, corner_cutting=corner_cutting,
                            max_cost=max_cost, direction=direction, backend=backend)
@@ -59,12 +58,12 @@ def field_command(map_path: Path, sources, out: Path, direction, max_cost, neigh
     if out.suffix.lower() == ".npy":
         buffer = io.BytesIO()
         np.save(buffer, field)
-        atomic_write_bytes(out, buffer.getvalue())
+        files["--out"].commit(buffer.getvalue())
     else:
         from ..viz import plot_field, save_figure
 
         title = f"{direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
-        save_figure(plot_field(grid, field, sources=sources, title=title), out)
+        save_figure(plot_field(grid, field, sources=sources, title=title), files["--out"])
     if as_json:
         click.echo(json.dumps(summary))
     else:

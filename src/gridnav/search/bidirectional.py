@@ -49,7 +49,7 @@ from ..neighborhoods import neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..tiebreak import priority_key
+from ..tiebreak import priority_key, search_key_scale
 from ._common import TraceRecorder, legal_moves, reconstruct
 
 __all__ = ["BidirectionalAStar"]
@@ -67,10 +67,11 @@ class BidirectionalAStar:
         self.estimate = HEURISTICS[options.effective_heuristic].function
         self.max_expansions = options.max_expansions
         self.time_limit_s = options.time_limit_s
+        self.key_scale = search_key_scale(grid, options)  # the quantum of f and h keys (refuses if too coarse)
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
         """Search between free, in-bounds ``(row, col)`` cells."""
-        grid, estimate = self.grid, self.estimate
+        grid, estimate, scale = self.grid, self.estimate, self.key_scale
         blocked, cost, h_scale = grid.blocked, grid.cost, grid.min_cost
         max_expansions = self.max_expansions
         deadline = None if self.time_limit_s is None else time.perf_counter() + self.time_limit_s
@@ -97,7 +98,7 @@ class BidirectionalAStar:
         insertion = itertools.count()
         for side, cell in ((FORWARD, start), (BACKWARD, goal)):
             h = h_of(side, cell)
-            open_lists[side].append((priority_key(h), priority_key(h), next(insertion), cell))
+            open_lists[side].append((priority_key(h, scale), priority_key(h, scale), next(insertion), cell))
             if recorder:
                 recorder.reach(cell, None, 0.0, h, h)
         visited = 2
@@ -122,7 +123,7 @@ class BidirectionalAStar:
             if not open_lists[FORWARD] or not open_lists[BACKWARD]:
                 return outcome(PlanStatus.FOUND if meet is not None else PlanStatus.NO_PATH)
             # 3) The stopping rule: no path through either open list can beat mu.
-            if meet is not None and priority_key(mu) <= max(open_lists[FORWARD][0][0], open_lists[BACKWARD][0][0]):
+            if meet is not None and priority_key(mu, scale) <= max(open_lists[FORWARD][0][0], open_lists[BACKWARD][0][0]):
                 return outcome(PlanStatus.FOUND)
             # 4) The search with fewer open cells takes its lowest f. A cell the other search has
             #    closed is not expanded again ("nipping"): the best path through it is already in mu.
@@ -158,7 +159,7 @@ class BidirectionalAStar:
                 parent[side][cell] = node
                 h = h_of(side, cell)
                 f = new_g + h
-                heapq.heappush(open_lists[side], (priority_key(f), priority_key(h), next(insertion), cell))
+                heapq.heappush(open_lists[side], (priority_key(f, scale), priority_key(h, scale), next(insertion), cell))
                 if recorder:
                     recorder.reach(cell, node, new_g, h, f, improved=known)
                 if cell in other and new_g + other[cell] < mu:

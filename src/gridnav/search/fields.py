@@ -28,7 +28,7 @@ import numpy as np
 
 from ..grid import Cell, Grid
 from ..neighborhoods import neighbor_offsets
-from ..tiebreak import priority_key
+from ..tiebreak import field_key_scale, priority_key
 from ._common import legal_moves
 
 __all__ = ["FIELD_DIRECTIONS", "dijkstra_field"]
@@ -53,6 +53,7 @@ def dijkstra_field(grid: Grid, sources: tuple[Cell, ...], neighborhood: int, cor
     offsets = neighbor_offsets(neighborhood)
     to_sources = direction == "to_sources"
     limit = math.inf if max_cost is None else max_cost
+    scale = field_key_scale(grid)  # the quantum of the keys, as the kernels'
     g: dict[Cell, float] = {}
     nearest: dict[Cell, int] = {}
     closed: set[Cell] = set()
@@ -61,7 +62,7 @@ def dijkstra_field(grid: Grid, sources: tuple[Cell, ...], neighborhood: int, cor
     # 1) Every source enters the open list with G = 0.
     for i, s in enumerate(sources):
         g[s], nearest[s] = 0.0, i
-        open_list.append((priority_key(0.0), next(insertion), s))
+        open_list.append((priority_key(0.0, scale), next(insertion), s))
     while open_list:
         # 2) Take the lowest G; an entry of a closed cell is stale.
         _, _, node = heapq.heappop(open_list)
@@ -77,7 +78,7 @@ def dijkstra_field(grid: Grid, sources: tuple[Cell, ...], neighborhood: int, cor
             if new_g > limit or (cell in g and new_g >= g[cell]):
                 continue
             g[cell], nearest[cell] = new_g, nearest[node]
-            heapq.heappush(open_list, (priority_key(new_g), next(insertion), cell))
+            heapq.heappush(open_list, (priority_key(new_g, scale), next(insertion), cell))
     field = np.full(grid.shape, np.inf)
     near = np.full(grid.shape, -1, dtype=np.int64)
     for cell, value in g.items():
