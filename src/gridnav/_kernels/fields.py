@@ -36,6 +36,7 @@ import numpy as np
 from ._jit import njit
 from .engine import PaddedMap
 from .heap import heap_rows, pop, push, sift_up
+from ..tiebreak import field_key_scale
 from .keys import key
 
 __all__ = ["field_kernel", "bucket_field", "compiled_field", "MAX_BUCKETS"]
@@ -239,7 +240,7 @@ def bucket_field(moves, cost, offsets, steps, n_nbrs, sources, to_sources, has_c
 def bucket_ring(grid, neighborhood: int) -> tuple[int, int] | None:
     """``(W, B)``: the bucket width (in key units) and ring size for ``grid``, or None (use the heap)."""
     from ..neighborhoods import neighbor_offsets
-    from ..tiebreak import field_key_scale, priority_key
+    from ..tiebreak import priority_key
 
     free = ~grid.blocked
     if grid.cost is None:
