@@ -232,3 +232,22 @@ def test_a_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
             1 / 0
     assert target.read_text() == "old\n" and leftovers(tmp_path) == []
     parse_movingai_map(MAP.encode())  # the map fixture is a valid map
+
+
+def test_the_field_command_follows_the_same_output_rules(folder, capsys):
+    from PIL import Image
+
+    Image.fromarray(np.full((4, 5), 255, dtype=np.uint8)).save(folder / "m.png")
+    before = (folder / "m.png").read_bytes()
+    code, out, err = run_cli(["field", folder / "m.png", "--source", "0,0", "--out", folder / "m.png"], capsys)
+    assert code == 2 and err.count("\n") == 1 and "input" in err and "Traceback" not in err  # refused up front
+    assert (folder / "m.png").read_bytes() == before
+    field = ["field", folder / "m.map", "--source", "0,0", "--out"]
+    (folder / "f.npy").write_bytes(b"old")
+    os.chmod(folder / "f.npy", 0o600)
+    os.symlink("f.npy", folder / "link.npy")
+    code, out, err = run_cli([*field, folder / "link.npy"], capsys)
+    assert (code, err) == (0, "")
+    assert os.path.islink(folder / "link.npy") and stat.S_IMODE(os.stat(folder / "f.npy").st_mode) == 0o600
+    assert np.load(folder / "f.npy")[0, 0] == 0.0
+    assert leftovers(folder) == []
