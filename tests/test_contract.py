@@ -102,13 +102,28 @@ def test_equal_sums_in_different_orders_tie():
 # The contract (docs/contract.md, "Tie-breaking" and "Heuristics") written out again here, from the
 # page and not from gridnav's modules: if gridnav.tiebreak or gridnav.heuristics drifted from the
 # written rule, an oracle that imported them would drift with them.
-QUANTUM = 2.0 ** -30  # "f and h are compared as integers on a quantum of 2^-30 cells"
+QUANTUM = 2.0 ** -30  # "a quantum of 2^-30 of the grid's smallest cell cost ... (2^-30 cells on a map without costs)"
 ROOT2 = math.sqrt(2.0)
 
 
-def written_key(value: float) -> int:
+def written_quantum(blocked, cost) -> float:
+    """The page's quantum for a map: 2^-30 of the smallest free cell's cost, rounded down to a power of two.
+
+    (The coarser quantum of maps whose largest ``f`` would not fit the 62-bit keys
+    never applies to the small maps of these tests.)
+    """
+    smallest = 1.0 if cost is None else float(np.min(np.asarray(cost)[~np.asarray(blocked)]))
+    power = 1.0
+    while power > smallest:
+        power /= 2.0
+    while power * 2.0 <= smallest:
+        power *= 2.0
+    return QUANTUM * power
+
+
+def written_key(value: float, quantum: float = QUANTUM) -> int:
     """``value`` rounded to the nearest multiple of the quantum (halves up), as an integer count."""
-    return math.floor(value / QUANTUM + 0.5)
+    return math.floor(value / quantum + 0.5)
 
 
 def written_estimate(name: str, dr: int, dc: int) -> float:
@@ -130,7 +145,7 @@ NEIGHBOUR_RANK = {(-1, 0): 0, (0, 1): 1, (1, 0): 2, (0, -1): 3, (-1, 1): 4, (1, 
 
 
 def naive_best_first(blocked, cost, start, goal, neighborhood, rule, heuristic, weight=1.0, greedy=False,
-                     key=written_key):
+                     key=None):
     """A*, Dijkstra or greedy best-first search in its most obvious form.
 
     The open list is a plain list scanned for the entry with the lowest
@@ -151,6 +166,11 @@ def naive_best_first(blocked, cost, start, goal, neighborhood, rule, heuristic, 
         legal.setdefault((r, c), []).append(((r2, c2), step))
     free_costs = [] if cost is None else [float(cost[r, c]) for r, c in np.argwhere(~blocked)]
     scale = min(free_costs) if free_costs else 1.0
+    if key is None:
+        quantum = written_quantum(blocked, cost)
+
+        def key(value):
+            return written_key(value, quantum)
 
     def h_of(cell):
         return written_estimate(heuristic, abs(cell[0] - goal[0]), abs(cell[1] - goal[1])) * scale
@@ -283,17 +303,19 @@ def test_keys_next_to_a_quantum_boundary_follow_the_written_rule(block):
 
 
 def test_the_boundary_problems_tell_a_wrong_key_rule_from_the_written_one():
-    """The problems above are not blind to the key rule: a quantum of 2^-10 instead of 2^-30, or
+    """The problems above are not blind to the key rule: a quantum of 2^-10 instead of 2^-30 of the least cost, or
     keys rounded down instead of to the nearest, change the naive search's order on some of them."""
     def coarse(value):
         return math.floor(value * 2.0**10 + 0.5)
 
-    def rounded_down(value):
-        return math.floor(value / QUANTUM)
-
     changed = {"coarse": 0, "rounded_down": 0}
     for seed in range(BOUNDARY_BLOCKS * BOUNDARY_PER_BLOCK):
         blocked, cost, start, goal, options = boundary_problem(seed)
+        quantum = written_quantum(blocked, cost)
+
+        def rounded_down(value):
+            return math.floor(value / quantum)
+
         algorithm = options["algorithm"]
         args = (blocked, cost, start, goal, options["neighborhood"], options["corner_cutting"],
                 "zero" if algorithm == "dijkstra" else options["heuristic"],

@@ -104,7 +104,7 @@ def test_console_examples_run_with_their_documented_exit_code_and_status(page):
         proc = run_documented(command, data)
         assert proc.returncode == code, (command, proc.stderr)
         assert "Traceback" not in proc.stderr
-        if command[1] == "plan":
+        if command[1] == "plan" and code != 2:  # exit 2: the request was refused, nothing was planned
             # the status behind the exit code: exit 3 alone would not tell NO_PATH from START_BLOCKED
             assert status is not None, f"{' '.join(command)}: document the status of an exit {code}"
             if "--json" not in command:
