@@ -148,7 +148,9 @@ def test_start_or_goal_off_the_map(tmp_path, capsys, point):
     (["--start-xy", "0.5,0.5"], "Missing option '--goal-xy'"),
     (["--goal", "1,1"], "Missing option '--start'"),
     ([], "Missing option '--start' and '--goal' (cells), or '--start-xy'"),
-    (["--start", "1,1", "--goal", "2,2", "--robot-radius", "0.2"], "apply to --start-xy"),
+    (["--start", "1,1", "--goal", "2,2", "--robot-radius", "0.2"], "error: --robot-radius applies to --start-xy"),
+    (["--start", "1,1", "--goal", "2,2", "--robot-radius", "0.2", "--simplify"],
+     "error: --robot-radius, --simplify apply to --start-xy"),
     (["--start-xy", "0.5,0.5", "--goal-xy", "1.5,0.5", "--robot-radius", "0.1", "--out", "x.txt"], "must end in"),
     (["--start-xy", "0.5;0.5", "--goal-xy", "1.5,0.5", "--robot-radius", "0.1"], "not a point"),
 ])

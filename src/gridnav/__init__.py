@@ -27,6 +27,7 @@ from .fields import descend, distance_field
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
+from . import examples
 
 __version__ = "0.1.0"
 
@@ -58,4 +59,5 @@ __all__ = [
     "plan_world",
     "WorldPlanner",
     "WorldPlan",
+    "examples",
 ]

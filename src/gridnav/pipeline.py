@@ -61,11 +61,13 @@ class Search(Protocol):
     def search(self, start: Cell, goal: Cell, trace: bool) -> Outcome: ...
 
 
-def run_search(impl: Search, grid: Grid, start: Cell, goal: Cell, trace: bool, algorithm: str, backend: str) -> PlanResult:
+def run_search(impl: Search, grid: Grid, start: Cell, goal: Cell, trace: bool, algorithm: str, backend: str,
+               *, setup_s: float = 0.0) -> PlanResult:
     """Run ``impl`` on validated, in-bounds cells; return the :class:`gridnav.PlanResult`.
 
     A blocked start or goal ends the query before any search (with an empty
-    trace when one was asked for).
+    trace when one was asked for). ``time_s`` is the search alone; ``setup_s``
+    (the engine's one-time load, paid before this call) is passed through.
     """
     began = time.perf_counter()
     blocked = grid.blocked
@@ -75,10 +77,10 @@ def run_search(impl: Search, grid: Grid, start: Cell, goal: Cell, trace: bool, a
     else:
         outcome = impl.search(start, goal, trace)
     elapsed = time.perf_counter() - began
-    return to_result(outcome, elapsed, algorithm, backend)
+    return to_result(outcome, elapsed, algorithm, backend, setup_s)
 
 
-def to_result(outcome: Outcome, time_s: float, algorithm: str, backend: str) -> PlanResult:
+def to_result(outcome: Outcome, time_s: float, algorithm: str, backend: str, setup_s: float = 0.0) -> PlanResult:
     """The :class:`gridnav.PlanResult` of an outcome: metrics attached, NaN where nothing was found."""
     found = outcome.status is PlanStatus.FOUND
     if found and outcome.path is not None:
@@ -91,12 +93,12 @@ def to_result(outcome: Outcome, time_s: float, algorithm: str, backend: str) -> 
         status=outcome.status, path=path, length=length, cost=cost,
         expanded=int(outcome.expanded), visited=int(outcome.visited), time_s=time_s,
         algorithm=algorithm, backend=backend, trace=outcome.trace,
-        extras=_NO_EXTRAS if outcome.extras is None else outcome.extras,
+        extras=_NO_EXTRAS if outcome.extras is None else outcome.extras, setup_s=setup_s,
     )
 
 
 def run_search_many(impl: Search, grid: Grid, starts: Ends, goals: Ends, trace: bool, algorithm: str,
-                    backend: str) -> PlanResult:
+                    backend: str, *, setup_s: float = 0.0) -> PlanResult:
     """:func:`run_search` for several starts and goals; the result says which were used.
 
     Starts and goals on blocked cells are left out; the status is
@@ -118,7 +120,7 @@ def run_search_many(impl: Search, grid: Grid, starts: Ends, goals: Ends, trace: 
     else:
         outcome = impl.search_many(free_starts, free_goals, trace)  # type: ignore[attr-defined]
     elapsed = time.perf_counter() - began
-    result = to_result(outcome, elapsed, algorithm, backend)
+    result = to_result(outcome, elapsed, algorithm, backend, setup_s)
     if not result.found:
         return result
     first, last = (int(v) for v in result.path[0]), (int(v) for v in result.path[-1])

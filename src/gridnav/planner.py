@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+import sys
+import time
 import warnings
 from typing import Any
 
@@ -35,6 +37,12 @@ class Planner:
     algorithm's declared capabilities (:mod:`gridnav.registry`), and the
     engine prepares its per-map state once (the compiled engine reuses its
     workspace across queries). Parameters are those of :func:`plan`.
+
+    ``setup_s`` is the one-time cost this planner paid to load its engine, in
+    seconds: importing it and, for the compiled engine, loading its kernel from
+    numba's cache (or compiling it on a fresh install). It is non-zero only for
+    the first planner of an engine in a process, and it is never part of a
+    result's ``time_s``; the planner's first result reports it as ``setup_s``.
 
     >>> import numpy as np
     >>> planner = Planner(Grid(np.zeros((10, 10), dtype=bool)), neighborhood=4, heuristic="manhattan")
@@ -65,8 +73,19 @@ class Planner:
         )
         self.spec = spec = self.options.spec
         spec.check(self.options, grid)
+        # One-time imports (numba, the engine's module) count in setup_s; per-map work does not.
+        began = time.perf_counter()
+        fresh = "numba" not in sys.modules
         self.backend = choose_backend(spec, self.options.backend)
-        self._impl: Search = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
+        which = "kernel" if self.backend == "numba" else "reference"
+        fresh = self._imported_numba = fresh and "numba" in sys.modules
+        fresh |= _module_of(spec.kernel if which == "kernel" else spec.reference) not in sys.modules
+        cls = spec.implementation(which)
+        imported_s = time.perf_counter() - began if fresh else 0.0
+        self._impl: Search = cls(grid, self.options)
+        self.setup_s: float = imported_s + getattr(self._impl, "setup_s", 0.0)
+        self._setup_unreported = self.setup_s
+        self._setup_compiled = bool(getattr(self._impl, "setup_compiled", False))
         self._can_trace = spec.kernel_trace if self.backend == "numba" else spec.trace
         self._reference: Search | None = None
 
@@ -93,10 +112,11 @@ class Planner:
         if _plain_cell(start) and _plain_cell(goal):  # one cell each: the common case, checked cheaply
             s = self.grid.check_cell(start, "start")
             g = self.grid.check_cell(goal, "goal")
-            return run_search(impl, self.grid, s, g, trace, self.options.algorithm, backend)
+            return run_search(impl, self.grid, s, g, trace, self.options.algorithm, backend, setup_s=self._take_setup())
         starts, goals = read_ends(self.grid, start, "start"), read_ends(self.grid, goal, "goal")
         if starts.single and goals.single:
-            return run_search(impl, self.grid, starts.cells[0], goals.cells[0], trace, self.options.algorithm, backend)
+            return run_search(impl, self.grid, starts.cells[0], goals.cells[0], trace, self.options.algorithm, backend,
+                              setup_s=self._take_setup())
         if (len(starts.cells) > 1 or len(goals.cells) > 1) and not self.spec.several_ends:
             from .registry import ALGORITHMS
 
@@ -105,7 +125,27 @@ class Planner:
                 f"algorithm {self.spec.name!r} plans from one start to one goal; several starts or goals are "
                 f"planned by {able}"
             )
-        return run_search_many(impl, self.grid, starts, goals, trace, self.options.algorithm, backend)
+        return run_search_many(impl, self.grid, starts, goals, trace, self.options.algorithm, backend,
+                               setup_s=self._take_setup())
+
+    def _take_setup(self) -> float:
+        """The one-time setup for the first result that is returned (a refused query does not use it up)."""
+        setup_s, self._setup_unreported = self._setup_unreported, 0.0
+        return setup_s
+
+    @property
+    def setup_detail(self) -> str:
+        """What ``setup_s`` paid for, in words ("" when nothing was loaded)."""
+        if self.setup_s == 0.0:
+            return ""
+        if self.backend != "numba":
+            return "importing the python reference engine"
+        numba = "importing numba, " if self._imported_numba else ""
+        if self._setup_compiled:
+            return f"{numba}compiling the kernel (numba caches it for later processes)"
+        if getattr(self._impl, "setup_s", 0.0) == 0.0:
+            return f"{numba}importing the compiled engine"
+        return f"{numba}loading the compiled kernel from numba's cache"
 
     def _traceable(self) -> Search:
         if not self.spec.trace:
@@ -133,6 +173,10 @@ class Planner:
 
 def _plain_cell(value: Any) -> bool:
     return type(value) is tuple and len(value) == 2 and type(value[0]) is int and type(value[1]) is int
+
+
+def _module_of(target: str | None) -> str:
+    return "" if target is None else target.partition(":")[0]
 
 
 def plan(

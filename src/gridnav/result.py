@@ -57,7 +57,13 @@ class PlanResult:
         Distinct cells that entered the open list, the start included
         (the paper's "search nodes").
     time_s : float
-        Wall time of the search, in seconds.
+        Wall time of the search, in seconds (the search alone: never the
+        engine's one-time load).
+    setup_s : float
+        The engine's one-time load (imports; numba's cached or freshly compiled
+        kernels) paid by the planner that produced this result, in seconds:
+        reported on that planner's first result only (so every :func:`plan`
+        call reports its own), 0 on later ones and once the engine is loaded.
     algorithm, backend : str
         What produced the result.
     trace : SearchTrace or None
@@ -83,6 +89,7 @@ class PlanResult:
     extras: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     start_index: int | None = None
     goal_index: int | None = None
+    setup_s: float = 0.0
 
     def __bool__(self) -> bool:
         return self.status is PlanStatus.FOUND
@@ -113,6 +120,7 @@ class PlanResult:
             "path_nodes": self.path_nodes,
             "turns": self.turns,
             "time_s": float(self.time_s),
+            "setup_s": float(self.setup_s),
             "algorithm": self.algorithm,
             "backend": self.backend,
         }

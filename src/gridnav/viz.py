@@ -2,7 +2,12 @@
 
 Obstacles are black, searched cells light green (expanded cells a darker
 green), the path red dots joined by a line, the start a red star and the goal a
-green star.
+green star. Every figure says so in a legend beside the map, and its default
+title names the map and the path's length; the stars keep a visible size on
+maps of any size. ``crop="known"`` shows only the part of a map that is not
+unknown, ``crop="path"`` the neighbourhood of the path. :func:`save_figure`
+writes the format the file's suffix names (PNG, SVG, PDF, JPEG), and every
+file is written atomically with the permissions of an ordinary file.
 
 >>> import matplotlib; matplotlib.use("Agg")
 >>> import numpy as np, gridnav
@@ -28,7 +33,8 @@ from .result import PlanResult
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["plot_plan", "plot_world_plan", "plot_values", "plot_field", "animate_search", "save_figure", "COLORS"]
+__all__ = ["plot_plan", "plot_world_plan", "plot_values", "plot_field", "animate_search", "save_figure", "COLORS",
+           "FIGURE_FORMATS", "CROPS"]
 
 COLORS = {
     "free": "#ffffff",
@@ -43,6 +49,27 @@ COLORS = {
     "map_unknown": "#cdcdcd",  # map_saver's grey 205
     "inflated": "#f0a030",
 }
+
+# What the colours mean, as the legends say it.
+LABELS = {
+    "blocked": "obstacle",
+    "unknown": "unknown",
+    "visited": "searched (entered the open list)",
+    "expanded": "expanded (closed)",
+    "inflated": "blocked by the robot's radius",
+    "path": "path",
+    "start": "start",
+    "goal": "goal",
+}
+
+# File suffix -> the format matplotlib writes (save_figure refuses any other suffix).
+FIGURE_FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf", ".jpg": "jpeg", ".jpeg": "jpeg"}
+
+# What ``crop`` can keep: the known part of the map, or the path's neighbourhood.
+CROPS = ("known", "path")
+# Cells kept around what a crop keeps, at least (or this fraction of its size, if larger).
+CROP_MARGIN_CELLS = 10
+CROP_MARGIN_FRACTION = 0.15
 
 # Border colours of the cells in :func:`plot_values`, by the expansion that last
 # set their values: the paper's red, blue, yellow, brown, gray, green squares.
@@ -72,6 +99,85 @@ def _cell_image(grid: Grid, result: PlanResult | None, show_search: bool) -> np.
     return image
 
 
+def _source_name(grid: Grid) -> str:
+    """The map's file name for a title (with its folder when the name alone says nothing, as ``map.yaml``)."""
+    if grid.source:
+        from pathlib import Path
+
+        source = Path(grid.source)
+        return f"{source.parent.name}/{source.name}" if source.stem == "map" and source.parent.name else source.name
+    return f"{grid.rows}x{grid.cols} grid"
+
+
+def _outcome(result: PlanResult | None, length_m: float | None = None) -> str:
+    if result is None:
+        return ""
+    if not result:
+        return result.status.value
+    if length_m is not None:
+        return f"length {length_m:.2f} m"
+    return f"length {result.length:.2f}"
+
+
+def _crop_box(grid: Grid, crop: str | None, points: list[np.ndarray]) -> tuple[int, int, int, int]:
+    """``(r0, r1, c0, c1)``, the rows and columns ``crop`` keeps (the whole map for ``None``)."""
+    if crop is None:
+        return 0, grid.rows, 0, grid.cols
+    if crop not in CROPS:
+        from .errors import UnknownOptionError
+
+        raise UnknownOptionError("crop", crop, CROPS)
+    if crop == "known":
+        keep = np.ones(grid.shape, dtype=bool) if grid.unknown is None else ~grid.unknown
+        rows, cols = np.nonzero(keep)
+    else:
+        cells = np.concatenate([np.asarray(p, dtype=float).reshape(-1, 2) for p in points] or [np.zeros((0, 2))])
+        rows, cols = cells[:, 0], cells[:, 1]
+    if not len(rows):
+        return 0, grid.rows, 0, grid.cols
+    r0, r1, c0, c1 = float(rows.min()), float(rows.max()) + 1, float(cols.min()), float(cols.max()) + 1
+    margin = max(CROP_MARGIN_CELLS, CROP_MARGIN_FRACTION * max(r1 - r0, c1 - c0))
+    return (max(0, int(np.floor(r0 - margin))), min(grid.rows, int(np.ceil(r1 + margin))),
+            max(0, int(np.floor(c0 - margin))), min(grid.cols, int(np.ceil(c1 + margin))))
+
+
+def _star_size(ax: "Axes", cells_across: int) -> float:
+    """Marker size (points) of the start and goal stars: a cell and a half wide, never under 11 points."""
+    fig = ax.figure
+    width_pt = ax.get_position().width * fig.get_size_inches()[0] * 72
+    return float(np.clip(1.5 * width_pt / max(1, cells_across), 11.0, 22.0))
+
+
+def _star(ax: "Axes", x: float, y: float, color: str, size: float) -> None:
+    import matplotlib.patheffects as effects
+
+    ax.plot(x, y, marker="*", color=color, markersize=size, markeredgecolor="black", markeredgewidth=0.8,
+            linestyle="none", zorder=5, path_effects=[effects.withStroke(linewidth=3, foreground="white")])
+
+
+def _legend(ax: "Axes", keys: list[str], colors: dict[str, Any] | None = None) -> None:
+    """A legend of ``keys`` (of :data:`LABELS`) to the right of the map, outside it.
+
+    ``colors`` overrides the colour of a key where the figure paints it otherwise.
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    colors = {**COLORS, **(colors or {})}
+    handles = []
+    for key in keys:
+        if key == "path":
+            handles.append(Line2D([], [], color=COLORS["path"], linewidth=1.8, label=LABELS[key]))
+        elif key in ("start", "goal"):
+            handles.append(Line2D([], [], marker="*", color=COLORS[key], markeredgecolor="black", markersize=11,
+                                  linestyle="none", label=LABELS[key]))
+        else:
+            handles.append(Patch(facecolor=colors[key], edgecolor="#606060", linewidth=0.5, label=LABELS[key]))
+    if handles:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8,
+                  frameon=False)
+
+
 def plot_plan(
     grid: Grid,
     result: PlanResult | None = None,
@@ -82,41 +188,62 @@ def plot_plan(
     show_search: bool = True,
     grid_lines: bool | None = None,
     title: str | None = None,
+    legend: bool = True,
+    crop: str | None = None,
 ) -> "Axes":
     """Draw the map, the searched cells (when the result has a trace) and the path.
 
     ``start`` and ``goal`` default to the ends of the path. Grid lines are drawn
-    on maps up to 64 cells across unless ``grid_lines`` says otherwise.
-    Returns the Axes.
+    on maps up to 64 cells across unless ``grid_lines`` says otherwise. The
+    title defaults to the map's name, the algorithm and the path's length
+    (``title=""`` for none); ``legend`` adds a legend of the colours drawn,
+    beside the map. ``crop`` is ``None`` (the whole map), ``"known"`` (the cells
+    that are not unknown) or ``"path"`` (the path, start and goal with a margin
+    of at least 10 cells). Returns the Axes.
     """
     plt = _pyplot()
+    path = result.path if result is not None else np.zeros((0, 2))
+    if len(path):
+        start = start if start is not None else tuple(path[0])
+        goal = goal if goal is not None else tuple(path[-1])
+    r0, r1, c0, c1 = _crop_box(grid, crop, [path] + [np.array(p) for p in (start, goal) if p is not None])
+    rows, cols = r1 - r0, c1 - c0
     if ax is None:
-        size = 6 if max(grid.shape) > 20 else 4.5
-        _, ax = plt.subplots(figsize=(size * grid.cols / max(grid.shape) + 0.5, size * grid.rows / max(grid.shape) + 0.5))
+        size = 6 if max(rows, cols) > 20 else 4.5
+        _, ax = plt.subplots(figsize=(size * cols / max(rows, cols) + 0.5, size * rows / max(rows, cols) + 0.5))
     ax.imshow(_cell_image(grid, result, show_search), interpolation="nearest", origin="upper")
     if grid_lines is None:
-        grid_lines = max(grid.shape) <= 64
+        grid_lines = max(rows, cols) <= 64
     if grid_lines:
-        ax.set_xticks(np.arange(-0.5, grid.cols, 1), minor=True)
-        ax.set_yticks(np.arange(-0.5, grid.rows, 1), minor=True)
+        ax.set_xticks(np.arange(c0 - 0.5, c1, 1), minor=True)
+        ax.set_yticks(np.arange(r0 - 0.5, r1, 1), minor=True)
         ax.grid(which="minor", color=COLORS["grid_line"], linewidth=0.5)
         ax.tick_params(which="minor", length=0)
-    path = result.path if result is not None else np.zeros((0, 2))
     if len(path):
         marker = "o" if len(path) <= 200 else None
         ax.plot(path[:, 1], path[:, 0], color=COLORS["path"], marker=marker, markersize=4, linewidth=1.5)
-        start = start if start is not None else tuple(path[0])
-        goal = goal if goal is not None else tuple(path[-1])
-    star = max(6.0, min(16.0, 160.0 / max(grid.shape) ** 0.5))
+    star = _star_size(ax, max(rows, cols))
     if start is not None:
-        ax.plot(start[1], start[0], marker="*", color=COLORS["start"], markersize=star, markeredgecolor="black", linestyle="none")
+        _star(ax, start[1], start[0], COLORS["start"], star)
     if goal is not None:
-        ax.plot(goal[1], goal[0], marker="*", color=COLORS["goal"], markersize=star, markeredgecolor="black", linestyle="none")
-    ax.set_xlim(-0.5, grid.cols - 0.5)
-    ax.set_ylim(grid.rows - 0.5, -0.5)
+        _star(ax, goal[1], goal[0], COLORS["goal"], star)
+    ax.set_xlim(c0 - 0.5, c1 - 0.5)
+    ax.set_ylim(r1 - 0.5, r0 - 0.5)
     ax.set_aspect("equal")
+    if title is None:
+        what = f"{result.algorithm}, " if result is not None and result.algorithm else ""
+        title = f"{_source_name(grid)}: {what}{_outcome(result)}".rstrip(": ")
     if title:
         ax.set_title(title)
+    if legend:
+        keys = ["blocked"] if grid.blocked.any() else []
+        if grid.unknown is not None and grid.unknown.any():
+            keys.append("unknown")
+        if result is not None and show_search and result.trace is not None and result.trace.reached.any():
+            keys += ["visited", "expanded"]
+        keys += (["path"] if len(path) else []) + (["start"] if start is not None else [])
+        keys += ["goal"] if goal is not None else []
+        _legend(ax, keys)
     return ax
 
 
@@ -127,15 +254,20 @@ def plot_world_plan(
     title: str | None = None,
     inflated_alpha: float = 0.45,
     crop_to_known: bool = False,
+    crop: str | None = None,
+    legend: bool = True,
 ) -> "Axes":
     """Draw a :class:`gridnav.WorldPlan` in metres: the map as its image looks, the robot's zone, the path.
 
     Free cells are white, occupied black and unknown grey, as map_saver writes
     them; the cells blocked only by the robot's radius are shaded orange
     (``inflated_alpha`` is the shade's opacity); the path is a red line from the
-    start (red star) to the goal (green star). Axes are map-frame x, y in metres.
-    ``crop_to_known=True`` shows only the part of the map that is not unknown
-    (a SLAM map is often mostly unknown), with a margin of 10 cells.
+    start (red star) to the goal (green star), and a legend beside the map says
+    so. Axes are map-frame x, y in metres. The title defaults to the map's name,
+    the robot's radius and the path's length in metres (``title=""`` for none).
+    ``crop="known"`` (or ``crop_to_known=True``) shows only the part of the map
+    that is not unknown (a SLAM map is often mostly unknown), ``crop="path"``
+    the path's neighbourhood, each with a margin of at least 10 cells.
     """
     from matplotlib.colors import to_rgb
 
@@ -143,9 +275,13 @@ def plot_world_plan(
     grid, base = route.grid, route.map
     res = grid.resolution
     ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    if crop is None and crop_to_known:
+        crop = "known"
+    ends = [np.array(c, dtype=float) for c in (route.start_cell, route.goal_cell) if c is not None]
+    r0, r1, c0, c1 = _crop_box(base, crop, [route.result.path] + ends)
     if ax is None:
-        longest = max(grid.shape)
-        _, ax = plt.subplots(figsize=(7 * grid.cols / longest + 0.8, 7 * grid.rows / longest + 0.6))
+        longest = max(r1 - r0, c1 - c0)
+        _, ax = plt.subplots(figsize=(7 * (c1 - c0) / longest + 0.8, 7 * (r1 - r0) / longest + 0.6))
     image = np.ones(grid.shape + (3,))
     unknown = base.unknown if base.unknown is not None else np.zeros(grid.shape, dtype=bool)
     image[unknown] = to_rgb(COLORS["map_unknown"])
@@ -157,41 +293,58 @@ def plot_world_plan(
     points = route.waypoints
     if len(points):
         ax.plot(points[:, 0], points[:, 1], color=COLORS["path"], linewidth=1.8)
-    star = 14
+    star = _star_size(ax, max(r1 - r0, c1 - c0))
     start, goal = route.start_xy, route.goal_xy
     if start is not None:
-        ax.plot(*start, marker="*", color=COLORS["start"], markersize=star, markeredgecolor="black", linestyle="none")
+        _star(ax, start[0], start[1], COLORS["start"], star)
     if goal is not None:
-        ax.plot(*goal, marker="*", color=COLORS["goal"], markersize=star, markeredgecolor="black", linestyle="none")
-    xlim, ylim = (extent[0], extent[1]), (extent[2], extent[3])
-    if crop_to_known and (~unknown).any():
-        rows, cols = np.nonzero(~unknown)
-        margin = 10
-        c0, c1 = max(cols.min() - margin, 0), min(cols.max() + 1 + margin, grid.cols)
-        r0, r1 = max(rows.min() - margin, 0), min(rows.max() + 1 + margin, grid.rows)
-        xlim = (ox + c0 * res, ox + c1 * res)
-        ylim = (oy + (grid.rows - r1) * res, oy + (grid.rows - r0) * res)
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
+        _star(ax, goal[0], goal[1], COLORS["goal"], star)
+    ax.set_xlim(ox + c0 * res, ox + c1 * res)
+    ax.set_ylim(oy + (grid.rows - r1) * res, oy + (grid.rows - r0) * res)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
+    if title is None:
+        title = (f"{_source_name(base)}: robot radius {route.robot_radius_m:g} m, "
+                 f"{_outcome(route.result, route.length_m)}")
     if title:
         ax.set_title(title)
+    if legend:
+        keys = [k for k, present in (("blocked", (base.blocked & ~unknown).any()), ("unknown", unknown.any()),
+                                     ("inflated", zone.any()), ("path", len(points) > 0),
+                                     ("start", start is not None), ("goal", goal is not None)) if present]
+        shade = (1 - inflated_alpha) * np.ones(3) + inflated_alpha * np.array(to_rgb(COLORS["inflated"]))
+        _legend(ax, keys, {"unknown": COLORS["map_unknown"], "inflated": tuple(shade)})
     return ax
 
 
 def save_figure(ax: "Axes", path: Any, dpi: int = 120) -> None:
-    """Save the Axes' figure as PNG atomically and close it."""
+    """Save the Axes' figure atomically in the format its suffix names, and close it.
+
+    ``.png``, ``.svg``, ``.pdf``, ``.jpg``/``.jpeg`` (:data:`FIGURE_FORMATS`);
+    any other suffix raises :class:`gridnav.InvalidRequestError` before anything
+    is drawn or written.
+    """
     import io
+    from pathlib import Path
 
     from .io.atomic import atomic_write_bytes
 
+    suffix = Path(path).suffix.lower()
+    if suffix not in FIGURE_FORMATS:
+        from .errors import InvalidRequestError
+
+        raise InvalidRequestError(
+            f"cannot save a figure as {str(path)!r}: the suffix names the format; use one of "
+            f"{', '.join(FIGURE_FORMATS)}"
+        )
     plt = _pyplot()
     fig = ax.figure
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
+    try:
+        fig.savefig(buffer, format=FIGURE_FORMATS[suffix], dpi=dpi, bbox_inches="tight")
+    finally:
+        plt.close(fig)
     atomic_write_bytes(path, buffer.getvalue())
 
 
@@ -257,21 +410,29 @@ def animate_search(
     max_frames: int = 120,
     title: str | None = None,
     dpi: int = 80,
+    start: tuple[int, int] | None = None,
+    goal: tuple[int, int] | None = None,
+    crop: str | None = None,
+    legend: bool = True,
 ) -> int:
     """Write the search as an animated GIF at ``path``: one frame per expansion step.
 
     Cells turn light green when they enter the open list and darker green
-    when they are expanded, in the order of the search; the last frame adds
-    the path. Long searches are shown in at most ``max_frames`` frames (several
-    expansions per frame). Needs a traced result. The file is written
-    atomically with matplotlib's Pillow writer. Returns the number of frames.
+    when they are expanded, in the order of the search; a counter in the corner
+    says how many expansions each frame shows, and the last frame adds the
+    path. Long searches are shown in at most ``max_frames`` frames (several
+    expansions per frame). ``title``, ``legend`` and ``crop`` are those of
+    :func:`plot_plan`; ``start`` and ``goal`` default to the path's ends. Needs a
+    traced result. The file is written atomically, with the permissions of an
+    ordinary file. Returns the number of frames.
     """
-    import os
     import tempfile
     from pathlib import Path
 
     from matplotlib.animation import FuncAnimation, PillowWriter
     from matplotlib.colors import to_rgb
+
+    from .io.atomic import atomic_write_bytes
 
     trace = _trace_of(result, "animate_search")
     plt = _pyplot()
@@ -289,12 +450,23 @@ def animate_search(
     base = _cell_image(grid, None, False)
 
     size = 6 if max(grid.shape) > 20 else 4.5
-    fig, ax = plt.subplots(figsize=(size, size))
-    start = tuple(result.path[0]) if len(result.path) else (tuple(order[0]) if len(order) else None)
-    goal = tuple(result.path[-1]) if len(result.path) else None
-    plot_plan(grid, None, ax, start=start, goal=goal, show_search=False, title=title)
+    fig, ax = plt.subplots(figsize=(size + (1.9 if legend else 0.0), size))
+    if start is None:
+        start = tuple(result.path[0]) if len(result.path) else (tuple(order[0]) if len(order) else None)
+    if goal is None:
+        goal = tuple(result.path[-1]) if len(result.path) else None
+    if title is None:
+        title = f"{_source_name(grid)}: {result.algorithm or 'search'}, {_outcome(result)}"
+    plot_plan(grid, result, ax, start=start, goal=goal, show_search=False, title=title, legend=False, crop=crop)
+    if legend:
+        _legend(ax, ["blocked"] * bool(grid.blocked.any()) + ["visited", "expanded"] + ["path"] * bool(len(result.path))
+                + ["start"] * (start is not None) + ["goal"] * (goal is not None))
     picture = ax.get_images()[0]  # the map image that plot_plan drew; each frame repaints it
     line, = ax.plot([], [], color=COLORS["path"], marker="o", markersize=4, linewidth=1.5)
+    if len(result.path):  # plot_plan drew the path; the animation shows it on the last frame only
+        ax.get_lines()[0].set_visible(False)
+    counter = ax.text(0.01, 0.99, "", transform=ax.transAxes, ha="left", va="top", fontsize=9, zorder=6,
+                      bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "#808080", "alpha": 0.85})
     free = ~grid.blocked
 
     def draw(frame: int):
@@ -303,24 +475,20 @@ def animate_search(
         image[(entered <= k) & free] = to_rgb(COLORS["visited"])
         image[(expanded_at <= k) & free] = to_rgb(COLORS["expanded"])
         picture.set_data(image)
+        counter.set_text(f"expansion {k} of {len(order)}")
         if frame == len(cuts) - 1 and len(result.path):
             line.set_data(result.path[:, 1], result.path[:, 0])
-        return picture, line
+        return picture, line, counter
 
     animation = FuncAnimation(fig, draw, frames=len(cuts), blit=False)
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=directory)
-    os.close(fd)
     try:
-        animation.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        with tempfile.TemporaryDirectory() as folder:  # PillowWriter writes to a file name; the bytes go atomically
+            scratch = Path(folder) / "search.gif"
+            animation.save(scratch, writer=PillowWriter(fps=fps), dpi=dpi)
+            data = scratch.read_bytes()
     finally:
         plt.close(fig)
+    atomic_write_bytes(path, data)
     return len(cuts)
 
 

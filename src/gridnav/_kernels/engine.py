@@ -31,6 +31,13 @@ neighbours, which keep no ``pos``), plus the open list: 32 bytes per heap row
 starts at 1024 rows and doubles when full), and, for traced queries only, 33
 bytes per trace event.
 
+Loading: the first :class:`KernelSearch` of a class built in a process loads
+its compiled kernel (from numba's on-disk cache, or by compiling it) with one
+search on a tiny map of its own, before the :class:`gridnav.Planner` that
+builds it answers any query. So a query's ``time_s`` is the search alone; the
+one-time load is reported as ``setup_s`` (:attr:`KernelSearch.setup_s`,
+:attr:`gridnav.Planner.setup_s`), and is 0 for every later planner.
+
 Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
 kernel runs in chunks of :data:`CHUNK_EXPANSIONS` expansions and the driver
 reads the clock between chunks (the kernel's state lives in its arrays, so a
@@ -47,6 +54,7 @@ most one chunk (well under a millisecond of work) after its deadline.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -79,6 +87,9 @@ INITIAL_EVENTS = 4096
 _NO_BUDGET = 2**62
 
 _STATUS = {FOUND: PlanStatus.FOUND, NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}
+
+# Kernel classes whose compiled code is loaded in this process (see KernelSearch.setup_s).
+_LOADED: set[type] = set()
 
 
 def workspace_bytes_per_cell(has_cost: bool, bfs: bool, neighborhood: int = 8) -> int:
@@ -255,6 +266,26 @@ class Workspace:
         return int(sum(a.nbytes for a in arrays))
 
 
+def _dispatchers(cls: type) -> list:
+    """The numba functions defined in the module of ``cls`` and in this one (none with NUMBA_DISABLE_JIT).
+
+    Those are the functions a kernel class calls from Python; the helpers they
+    inline are compiled into them.
+    """
+    import sys
+
+    found = []
+    for name in {cls.__module__, __name__}:
+        for value in vars(sys.modules[name]).values():
+            if hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name:
+                found.append(value)
+    return found
+
+
+def _cache_misses(dispatchers: list) -> int:
+    return sum(sum(d.stats.cache_misses.values()) for d in dispatchers)
+
+
 class KernelSearch:
     """Drives one compiled search for one grid and options (see the module docstring).
 
@@ -262,7 +293,15 @@ class KernelSearch:
     ``_configure(template)`` (their ``ints`` slots) and ``_step(ws, ints,
     budget)``, which calls the kernel (growing buffers it reports full) and
     returns ``FOUND``, ``NO_PATH``, ``LIMIT_REACHED`` or ``PAUSED``.
+
+    ``setup_s`` is the time this instance spent loading the class's compiled
+    code (numba's cache or a compilation): non-zero only for the first instance
+    of the class in a process, 0.0 for every later one.
     """
+
+    #: The map and query of the loading search: the smallest problem that runs the whole kernel
+    #: (a free 2x3 map, corner to corner, so the path has a diagonal step with 8 neighbours).
+    WARM_UP_SHAPE = (2, 3)
 
     def __init__(self, grid: Grid, options: PlanOptions):
         self.grid = grid
@@ -281,6 +320,35 @@ class KernelSearch:
         # Workspaces not in use. A query takes one (or makes one) and puts it back, so threads
         # sharing a Planner never share a workspace; list.pop and list.append are atomic.
         self._idle: list[Workspace] = [self.workspace]
+        self.setup_compiled = False
+        self.setup_s = 0.0
+        if type(self) not in _LOADED:
+            if all(d.signatures for d in _dispatchers(type(self))):
+                _LOADED.add(type(self))  # its kernels are in memory already (another class called them)
+            else:
+                self.setup_s = self._load()
+
+    def _load(self) -> float:
+        """Run one search on a tiny map so numba loads (or compiles) every kernel this class calls; its seconds.
+
+        Sets ``setup_compiled``: whether numba compiled a kernel (a fresh install
+        or a stale cache) rather than loading every one from its cache.
+        """
+        dispatchers = _dispatchers(type(self))
+        misses = _cache_misses(dispatchers)
+        began = time.perf_counter()
+        _LOADED.add(type(self))  # first, so the tiny instance below does not load again
+        try:
+            rows, cols = self.WARM_UP_SHAPE
+            unlimited = dataclasses.replace(self.options, max_expansions=None, time_limit_s=None)  # a full search
+            tiny = type(self)(Grid(np.zeros((rows, cols), dtype=bool)), unlimited)
+            tiny.search((0, 0), (rows - 1, cols - 1))
+        except BaseException:
+            _LOADED.discard(type(self))
+            raise
+        seconds = time.perf_counter() - began
+        self.setup_compiled = _cache_misses(dispatchers) > misses
+        return seconds
 
     def new_workspace(self) -> Workspace:
         """A fresh workspace for this map (one per concurrent query)."""

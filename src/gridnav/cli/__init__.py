@@ -5,7 +5,7 @@ without a path (status NO_PATH, START_BLOCKED, GOAL_BLOCKED or LIMIT_REACHED),
 2 bad input (one line on stderr, no traceback, no output file left behind),
 1 an unexpected internal error.
 
-One module per command (``plan.py``, ``info.py``, ``paper.py``), each adding
+One module per command (``plan.py``, ``info.py``, ``paper.py``, ``examples.py``), each adding
 itself to the :func:`cli` group; ``_params.py`` holds the shared parameter
 types and the planning options generated from :data:`gridnav.options.OPTIONS`.
 """
@@ -13,10 +13,11 @@ types and the planning options generated from :data:`gridnav.options.OPTIONS`.
 from __future__ import annotations
 
 import sys
+import warnings
 
 import click
 
-from ..errors import GridnavError
+from ..errors import GridnavError, GridnavWarning
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
@@ -35,7 +36,24 @@ def cli() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point: user errors become one line on stderr and exit code 2."""
+    """Console entry point: user errors become one line on stderr and exit code 2.
+
+    Warnings (a :class:`gridnav.GridnavWarning` such as an engine falling back
+    to another) are one line each on stderr too, ``gridnav: warning: ...``.
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", GridnavWarning)
+        warnings.showwarning = _one_line_warning
+        _main(argv)
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    text = " ".join(str(message).split())
+    prefix = "" if issubclass(category, GridnavWarning) else f"{category.__name__}: "
+    click.echo(f"gridnav: warning: {prefix}{text}", err=True)
+
+
+def _main(argv: list[str] | None) -> None:
     try:
         code = cli.main(args=argv, prog_name="gridnav", standalone_mode=False)
     except click.exceptions.Abort:
@@ -70,4 +88,4 @@ def _command(argv: list[str] | None) -> str:
 
 
 # The commands register themselves on the group when imported.
-from . import field, info, paper, plan  # noqa: E402,F401
+from . import examples, field, info, paper, plan  # noqa: E402,F401

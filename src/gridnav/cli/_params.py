@@ -10,7 +10,10 @@ import click
 
 from ..options import OPTIONS, Option
 
-__all__ = ["PairType", "CELL", "POINT", "ValueChoice", "planning_options", "check_writable"]
+__all__ = [
+    "PairType", "CELL", "POINT", "ValueChoice", "MapArgument", "MAP", "planning_options", "map_options", "load_grid",
+    "check_writable", "check_suffix",
+]
 
 
 class PairType(click.ParamType):
@@ -40,12 +43,56 @@ def _finite(text: str) -> float:
 
 CELL = PairType("R,C", int, "a cell", "ROW,COL, e.g. 3,7")
 POINT = PairType("X,Y", _finite, "a point", "X,Y in metres, e.g. -1.5,0.25")
+
+
+class MapArgument(click.ParamType):
+    """A map file, or ``example:NAME`` for one of the maps shipped with gridnav (:mod:`gridnav.examples`)."""
+
+    name = "MAP"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> Path:
+        if isinstance(value, Path):
+            return value
+        text = str(value)
+        from ..examples import CLI_PREFIX
+
+        if not text.startswith(CLI_PREFIX):
+            return Path(text)
+        from ..errors import UnknownOptionError
+        from ..examples import path
+
+        try:
+            return path(text[len(CLI_PREFIX):])
+        except UnknownOptionError as err:
+            self.fail(f"{err} ('gridnav examples' lists them)", param, ctx)
+
+
+MAP = MapArgument()
+
+
 class ValueChoice(click.Choice):
-    """A choice among an option's values (numbers too), returned as the value itself."""
+    """A choice among an option's values (numbers too), returned as the value itself.
+
+    ``values`` is a callable read whenever the choices are needed, so values
+    registered after the command line was built (an algorithm added by a
+    plug-in) are offered too.
+    """
 
     def __init__(self, values):
-        self.values = {str(v): v for v in values}
+        self._values = values
         super().__init__(list(self.values))
+
+    @property
+    def values(self) -> dict[str, Any]:
+        return {str(v): v for v in self._values()}
+
+    @property
+    def choices(self):  # click reads this attribute; it follows the current values
+        return list(self.values)
+
+    @choices.setter
+    def choices(self, value) -> None:  # set once by click.Choice.__init__; the values callable is the truth
+        pass
 
     def convert(self, value: Any, param: Any, ctx: Any) -> Any:
         return self.values[super().convert(str(value), param, ctx)]
@@ -53,7 +100,7 @@ class ValueChoice(click.Choice):
 
 def _click_type(option: Option) -> Any:
     if option.choices is not None:
-        return ValueChoice(option.choices())
+        return ValueChoice(option.choices)
     if option.minimum is not None:
         return (click.IntRange if option.kind is int else click.FloatRange)(min=option.minimum)
     return option.kind
@@ -67,6 +114,44 @@ def planning_options(command: Any) -> Any:
             show_default=option.default is not None, help=option.help,
         )(command)
     return command
+
+
+def map_options(command: Any) -> Any:
+    """The options that say how a map file is read: ``--unknown``, ``--resolution``, ``--origin``."""
+    for decorator in reversed((
+        click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
+                     help="How unknown cells of a ROS map or image plan [default: blocked]."),
+        click.option("--resolution", type=click.FloatRange(min=0, min_open=True), default=None,
+                     help="Metres per cell, for a map that has none (Moving AI, ASCII, plain image)."),
+        click.option("--origin", type=POINT, default=None,
+                     help="World X,Y in metres of the map's lower-left corner (with --resolution) [default: 0,0]."),
+    )):
+        command = decorator(command)
+    return command
+
+
+def load_grid(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None) -> Any:
+    """The map as :func:`gridnav.load_map` reads it with the options of :func:`map_options`."""
+    from ..io import load_map
+
+    if origin is not None and resolution is None:
+        raise click.UsageError("--origin needs --resolution (metres per cell) too")
+    options = {name: value for name, value in (("unknown", unknown), ("resolution", resolution), ("origin", origin))
+               if value is not None}
+    return load_map(map_path, **options)
+
+
+def check_suffix(path: Path | None, suffixes: Any, what: str) -> str | None:
+    """The lower-case suffix of an output file, refused before planning when it is not one of ``suffixes``."""
+    if path is None:
+        return None
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        raise click.BadParameter(
+            f"{str(path)!r} must end in {', '.join(suffixes)} (the suffix says which format is written)",
+            param_hint=what,
+        )
+    return suffix
 
 
 def check_writable(path: Path | None, what: str) -> None:

@@ -27,12 +27,12 @@ OUT_SUFFIXES = (".npy", ".png")
               help="Cost from each cell to the sources, or from the sources to each cell (they differ on cost maps).")
 @click.option("--max-cost", type=click.FloatRange(min=0), default=None,
               help="Leave cells farther than this out of reach (and stop the search there).")
-@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices()),
+@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices),
               default=OPTIONS["neighborhood"].default, show_default=True, help=OPTIONS["neighborhood"].help)
 @click.option(OPTIONS["corner_cutting"].flag, "corner_cutting",
-              type=ValueChoice(OPTIONS["corner_cutting"].choices()), default=OPTIONS["corner_cutting"].default,
+              type=ValueChoice(OPTIONS["corner_cutting"].choices), default=OPTIONS["corner_cutting"].default,
               show_default=True, help=OPTIONS["corner_cutting"].help)
-@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices()),
+@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices),
               default=OPTIONS["backend"].default, show_default=True, help=OPTIONS["backend"].help)
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image count [default: blocked].")

@@ -9,13 +9,16 @@ import click
 
 from ..robot.costmap import DEFAULT_COST_SCALING
 from . import EXIT_NO_PATH, EXIT_OK, cli
-from ._params import CELL, POINT, check_writable, planning_options
+from ._params import CELL, MAP, POINT, check_suffix, check_writable, load_grid, map_options, planning_options
 
+# --out formats by suffix (gridnav.io.paths), and --plot formats (gridnav.viz; .gif animates the search).
 OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
+PLOT_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg", ".gif")
+CROPS = ("known", "path")
 
 
 @cli.command("plan")
-@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="MAP", type=MAP)
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
@@ -31,20 +34,27 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
               help="Metres: give cells this close to walls Nav2-style costs so paths keep away.")
 @click.option("--cost-scaling", type=click.FloatRange(min=0), default=DEFAULT_COST_SCALING, show_default=True,
               help="Decay rate (1/m) of the inflation costs.")
-@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
-              help="How unknown cells of a ROS map or image plan [default: blocked].")
-@click.option("--simplify", is_flag=True, help="Keep only the turns and the ends as waypoints.")
+@map_options
+@click.option("--simplify", is_flag=True, help="Metres: fewest straight segments that keep the robot's clearance.")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
-                   ".yaml nav_msgs/Path).")
-@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
+              help="Also write the result to FILE, in the format its suffix names: .json, .csv (row,col cells; "
+                   "x,y waypoints in metres), .yaml (nav_msgs/Path in metres).")
+@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Draw the map, search and path to FILE: .png, .svg, .pdf or .jpg; .gif animates the search "
+                   "(cells only).")
+@click.option("--crop", type=click.Choice(CROPS), is_flag=False, flag_value="known", default=None,
+              help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
+                   "neighbourhood (--crop path).")
 def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
-                 inflation_radius, cost_scaling, unknown, simplify, as_json, out, plot, **plan_options) -> int:
-    """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
+                 inflation_radius, cost_scaling, unknown, resolution, origin, simplify, as_json, out, plot, crop,
+                 **plan_options) -> int:
+    """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres).
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
+    """
     goal = None if not goal else goal[0] if len(goal) == 1 else list(goal)  # several --goal: the cheapest
-    from ..io import load_map
     from ..io.atomic import atomic_write_text
     from ..planner import Planner
 
@@ -58,59 +68,88 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
             raise click.UsageError(f"Missing option '{missing}' (it goes with {present})")
     if not (cell_form or world_form):
         raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
+    out_format = check_suffix(out, OUT_SUFFIXES, "--out")
+    plot_format = check_suffix(plot, PLOT_SUFFIXES, "--plot")
+    if crop is not None and plot is None:
+        raise click.UsageError("--crop shapes the figure of --plot FILE; give --plot too")
     robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
-                     "--inflation-radius": inflation_radius}
+                     "--inflation-radius": inflation_radius, "--simplify": simplify or None}
     if world_form:
         if robot_radius is None:
             raise click.UsageError("--start-xy/--goal-xy need --robot-radius R in metres (0 for a point robot)")
-        if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
-            raise click.BadParameter(f"{str(out)!r} must end in {', '.join(OUT_SUFFIXES)}", param_hint="--out")
+        if plot_format == ".gif":
+            raise click.BadParameter("an animation (.gif) shows a search in cells; use .png, .svg, .pdf or .jpg "
+                                     "for a plan in metres", param_hint="--plot")
         check_writable(out, "--out")
         check_writable(plot, "--plot")
-        return _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, unknown, simplify, as_json, out, plot, plan_options)
+        grid = load_grid(map_path, unknown, resolution, origin)
+        if grid.resolution is None:
+            raise click.UsageError(
+                f"{map_path} has no resolution, so --start-xy/--goal-xy (metres) cannot be placed on it: a Moving AI "
+                "map, ASCII grid or plain image is in cells; give --resolution M (metres per cell) and --origin X,Y "
+                "(default 0,0), or plan in cells with --start R,C --goal R,C"
+            )
+        return _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
+                           cost_scaling, simplify, as_json, out, plot, crop, plan_options)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
-        raise click.UsageError(f"{', '.join(given)} apply to --start-xy/--goal-xy (metres), not to cells")
+        verb = "applies" if len(given) == 1 else "apply"
+        raise click.UsageError(f"{', '.join(given)} {verb} to --start-xy/--goal-xy (metres), not to cells")
 
     check_writable(out, "--out")
     check_writable(plot, "--plot")
-    grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
+    grid = load_grid(map_path, unknown, resolution, origin)
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
     if as_json:
         click.echo(json.dumps(record))
     else:
-        click.echo(_summary(result))
+        click.echo(_summary(result, planner))
         if result.goal_index is not None:
             click.echo(f"goal        {','.join(map(str, result.path[-1].tolist()))} (--goal number {result.goal_index + 1})")
     if out is not None:
-        atomic_write_text(out, json.dumps(record, indent=2) + "\n")
+        from ..io.paths import format_plan
+
+        atomic_write_text(out, format_plan(result, out_format))
     if plot is not None:
-        from ..viz import plot_plan, save_figure
+        from ..viz import animate_search, plot_plan, save_figure
 
         o = planner.options
-        title = f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours: {result.status.value}"
+        title = _title(grid, f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours", result)
         shown_goal = goal if not isinstance(goal, list) else tuple(result.path[-1]) if result else None
-        save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title), plot)
+        if plot_format == ".gif":
+            animate_search(grid, result, plot, title=title, start=start, goal=shown_goal, crop=crop)
+        else:
+            save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title, crop=crop), plot)
     return EXIT_OK if result else EXIT_NO_PATH
 
 
-def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, unknown, simplify, as_json, out, plot, plan_options) -> int:
-    from ..robot import WorldPlanner
-    from ..io.atomic import atomic_write_text
+def _title(grid, what: str, result, length_m: float | None = None) -> str:
+    """The figure's title: the map's name, what was planned, and the outcome with the path's length."""
+    from ..viz import _source_name
 
-    planner = WorldPlanner(map_path, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
-                           cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
+    if result:
+        outcome = f"length {result.length:.2f} cells" if length_m is None else f"length {length_m:.2f} m"
+    else:
+        outcome = result.status.value
+    return f"{_source_name(grid)}: {what}\n{outcome}"
+
+
+def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
+                cost_scaling, simplify, as_json, out, plot, crop, plan_options) -> int:
+    from ..io.atomic import atomic_write_text
+    from ..robot import WorldPlanner
+
+    planner = WorldPlanner(grid, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
+                           cost_scaling_factor=cost_scaling, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
                          simplify=simplify)
     record = route.to_dict()
     if as_json:
         click.echo(json.dumps(record))
     else:
-        click.echo(_summary(route.result))
+        click.echo(_summary(route.result, planner.planner))
         if route:
             click.echo(f"length_m    {route.length_m:.6g}")
             click.echo(f"waypoints   {len(route.waypoints)}")
@@ -127,18 +166,19 @@ def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start
     if plot is not None:
         from ..viz import plot_world_plan, save_figure
 
-        title = f"robot radius {robot_radius:g} m: {route.status.value}"
-        if route:
-            title += f", {route.length_m:.2f} m"
-        save_figure(plot_world_plan(route, title=title), plot)
+        title = _title(grid, f"robot radius {robot_radius:g} m", route.result, route.length_m)
+        save_figure(plot_world_plan(route, title=title, crop=crop), plot)
     return EXIT_OK if route else EXIT_NO_PATH
 
 
-def _summary(result) -> str:
+def _summary(result, planner) -> str:
     lines = [f"status      {result.status.value}"]
     if result:
         lines += [f"length      {result.length:.6g}", f"cost        {result.cost:.6g}",
                   f"path_nodes  {result.path_nodes}", f"turns       {result.turns}"]
     lines += [f"expanded    {result.expanded}", f"visited     {result.visited}",
-              f"time        {result.time_s * 1e3:.3f} ms ({result.backend})"]
+              f"time        {result.time_s * 1e3:.3f} ms (the search, {result.backend} engine)"]
+    if planner.setup_s > 0:
+        lines.append(f"setup       {planner.setup_s * 1e3:.3f} ms (once per process: {planner.setup_detail}; "
+                     "not part of time)")
     return "\n".join(lines)

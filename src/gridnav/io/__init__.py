@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..errors import MapFormatError
+from ..errors import InvalidRequestError, MapFormatError, UnknownOptionError
 from ..grid import Grid
 from .ascii import format_ascii_grid, parse_ascii_grid
 from .files import read_bytes
@@ -32,21 +32,54 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     Registered: ``.yaml``/``.yml`` map_server maps
     (:func:`gridnav.io.rosmap.load_ros_map`, option ``unknown="blocked"|"free"``)
     and images such as ``.png``/``.pgm`` (:func:`gridnav.io.image.load_image_map`,
-    options ``threshold``, ``unknown``, ``resolution``, ``origin``).
-    Errors are :class:`gridnav.MapFormatError` naming the file and line or key.
+    options ``threshold``, ``unknown``).
+
+    Every format takes ``resolution`` (metres per cell) and ``origin`` (world
+    ``(x, y)`` of the lower-left corner, with ``resolution``), which give a map
+    that has none its metres; a map_server yaml sets both itself and refuses
+    them. ``unknown`` is accepted by every format and changes nothing where the
+    format has no unknown cells (Moving AI maps, ASCII grids). Errors are
+    :class:`gridnav.MapFormatError` naming the file and line or key.
+
+    >>> import gridnav
+    >>> grid = load_map(gridnav.examples.path("arena.map"), resolution=0.5, origin=(10, 20))
+    >>> grid.resolution, grid.cell_to_world(48, 0)
+    (0.5, (10.25, 20.25))
     """
+    resolution = options.pop("resolution", None)
+    origin = options.pop("origin", None)
+    if origin is not None and resolution is None:
+        raise InvalidRequestError(f"origin {origin!r} needs a resolution (metres per cell) too; give both")
     suffix = Path(path).suffix.lower()
     if suffix in READERS:
-        return READERS[suffix](path, **options)
-    if options:
-        raise MapFormatError(
-            f"options {sorted(options)} apply only to formats with their own reader ({', '.join(sorted(READERS)) or 'none'})",
-            path=path,
+        grid = READERS[suffix](path, **options)
+    else:
+        unknown = options.pop("unknown", None)
+        if unknown is not None:
+            from .image import UNKNOWN_POLICIES
+
+            if unknown not in UNKNOWN_POLICIES:
+                raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
+        if options:
+            image_suffixes = ", ".join(s for s in sorted(READERS) if s not in (".yaml", ".yml"))
+            raise MapFormatError(
+                f"{', '.join(sorted(options))} applies only to images ({image_suffixes}); this file is read as a "
+                "Moving AI map or an ASCII grid",
+                path=path,
+            )
+        data = read_bytes(path)
+        if data.lstrip()[:5] == b"type " or suffix == ".map":
+            grid = parse_movingai_map(data, str(path))
+        else:
+            grid = parse_ascii_grid(data, str(path))
+    if resolution is None:
+        return grid
+    if grid.resolution is not None:
+        raise InvalidRequestError(
+            f"{path} sets its own resolution ({grid.resolution:g} m per cell) and origin; "
+            "do not give resolution or origin for it"
         )
-    data = read_bytes(path)
-    if data.lstrip()[:5] == b"type " or suffix == ".map":
-        return parse_movingai_map(data, str(path))
-    return parse_ascii_grid(data, str(path))
+    return Grid(grid.blocked, grid.cost, resolution, origin, unknown=grid.unknown, source=grid.source)
 
 
 def format_movingai_map(grid: Grid) -> str:

@@ -1,4 +1,6 @@
-"""Writing a plan in metres for a robot: JSON, CSV waypoints, or a nav_msgs/Path as YAML.
+"""Writing a plan: JSON, CSV or YAML, chosen by the file's suffix.
+
+A plan in metres (:func:`format_path`, a :class:`gridnav.WorldPlan`):
 
 * ``.json``: the record of ``gridnav plan --json`` (core keys, ``info``,
   ``waypoints`` as ``[[x, y], ...]`` metres, ``length_m``).
@@ -8,7 +10,14 @@
   as ``pose.position`` (z = 0) and the identity orientation; plus the plan's
   ``status`` and ``length_m`` beside them.
 
-A plan without a path writes no waypoints (an empty CSV body, ``poses: []``).
+A plan in cells (:func:`format_plan`, a :class:`gridnav.PlanResult`):
+
+* ``.json``: the record of ``gridnav plan --json``, indented.
+* ``.csv``: a header ``row,col`` and one cell per line.
+* ``.yaml`` / ``.yml``: the same record as the JSON, one ``[row, col]`` per line.
+
+A plan without a path writes no waypoints or cells (an empty CSV body,
+``poses: []``, ``path: []``).
 """
 
 from __future__ import annotations
@@ -19,11 +28,49 @@ from typing import TYPE_CHECKING
 from ..errors import InvalidRequestError
 
 if TYPE_CHECKING:
+    from ..result import PlanResult
     from ..robot import WorldPlan
 
-__all__ = ["PATH_FORMATS", "format_path"]
+__all__ = ["PATH_FORMATS", "format_path", "format_plan"]
 
 PATH_FORMATS = {".json": "JSON record", ".csv": "x,y waypoints", ".yaml": "nav_msgs/Path", ".yml": "nav_msgs/Path"}
+PLAN_FORMATS = {".json": "JSON record", ".csv": "row,col cells", ".yaml": "YAML record", ".yml": "YAML record"}
+
+
+def _yaml(document: object) -> str:
+    import yaml
+
+    # Block style, with the innermost lists and mappings ([row, col], {x: .., y: ..}) on one line each.
+    return yaml.safe_dump(document, sort_keys=False, default_flow_style=None, width=100)
+
+
+def format_plan(result: "PlanResult", suffix: str) -> str:
+    """The text of a cell plan in the format named by a file ``suffix`` (see the module docstring).
+
+    >>> import numpy as np, gridnav
+    >>> result = gridnav.plan(gridnav.Grid(np.zeros((2, 3), dtype=bool)), (0, 0), (1, 2))
+    >>> print(format_plan(result, ".csv"), end="")
+    row,col
+    0,0
+    1,1
+    1,2
+    >>> print(format_plan(result, ".yaml").split("expanded")[0], end="")
+    status: FOUND
+    path:
+    - [0, 0]
+    - [1, 1]
+    - [1, 2]
+    length: 2.414213562373095
+    cost: 2.414213562373095
+    """
+    suffix = suffix.lower()
+    if suffix == ".json":
+        return json.dumps(result.to_dict(), indent=2) + "\n"
+    if suffix == ".csv":
+        return "row,col\n" + "".join(f"{r},{c}\n" for r, c in result.path.tolist())
+    if suffix in (".yaml", ".yml"):
+        return _yaml(result.to_dict())
+    raise InvalidRequestError(f"cannot write a plan as {suffix!r}; use one of {', '.join(PLAN_FORMATS)}")
 
 
 def format_path(route: "WorldPlan", suffix: str) -> str:
@@ -44,8 +91,6 @@ def format_path(route: "WorldPlan", suffix: str) -> str:
     if suffix == ".csv":
         return "x,y\n" + "".join(f"{x!r},{y!r}\n" for x, y in route.waypoints.tolist())
     if suffix in (".yaml", ".yml"):
-        import yaml
-
         poses = [
             {
                 "header": {"frame_id": "map"},
@@ -62,5 +107,5 @@ def format_path(route: "WorldPlan", suffix: str) -> str:
             "status": route.status.value,
             "length_m": None if not route else float(route.length_m),
         }
-        return yaml.safe_dump(document, sort_keys=False)
+        return _yaml(document)
     raise InvalidRequestError(f"cannot write a path as {suffix!r}; use one of {', '.join(PATH_FORMATS)}")

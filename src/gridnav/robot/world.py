@@ -19,13 +19,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidRequestError
+from ..geometry import path_length
 from ..geometry import segment_cells as _segment_cells
 from ..grid import Cell, Grid
 from ..planner import Planner
 from ..result import PlanResult, PlanStatus
 from .connectivity import free_labels
-from .costmap import DEFAULT_COST_SCALING, DEFAULT_COST_WEIGHT, check_metres, inflate
-from .postprocess import path_to_world, simplify_path
+from .costmap import DEFAULT_COST_SCALING, DEFAULT_COST_WEIGHT, check_metres, clearance_cells_squared, inflate
+from .postprocess import path_to_world, shortcut_path
 
 __all__ = ["WorldPlan", "WorldPlanner", "plan_world", "segment_cells", "world_to_grid_point"]
 
@@ -93,11 +94,14 @@ class WorldPlan:
     result : PlanResult
         The grid plan on the inflated grid.
     waypoints : ndarray, shape (N, 2)
-        ``(x, y)`` in metres of the path's cell centres, start first (only the
-        turns and the ends with ``simplify=True``); empty without a path.
+        ``(x, y)`` in metres of the path's cell centres, start first, rounded to
+        the decimals the map's origin and resolution need; with
+        ``simplify=True`` only the corners of straight segments that keep the
+        robot's clearance (:func:`gridnav.robot.shortcut_path`). Empty without a
+        path.
     length_m : float
-        Path length in metres (``nan`` without a path); the same with or without
-        simplification, since only collinear points are dropped.
+        Length in metres of the polyline through the waypoints (``nan`` without
+        a path): ``result.length * resolution``, or less with ``simplify=True``.
     grid, map : Grid
         The inflated grid the plan was made on, and the grid before inflation.
     start_xy, goal_xy : (x, y)
@@ -198,7 +202,7 @@ class WorldPlanner:
     >>> robot = WorldPlanner(Grid(blocked, resolution=0.1), robot_radius_m=0.15)
     >>> route = robot.plan((0.25, 0.25), (1.75, 0.25), simplify=True)
     >>> bool(route), round(route.length_m, 3), route.waypoints.round(2).tolist()
-    (True, 2.056, [[0.25, 0.25], [0.85, 0.85], [1.25, 0.85], [1.75, 0.35], [1.75, 0.25]])
+    (True, 2.003, [[0.25, 0.25], [0.95, 0.85], [1.25, 0.85], [1.75, 0.25]])
     """
 
     def __init__(
@@ -223,12 +227,19 @@ class WorldPlanner:
             from ..io import load_map
 
             grid = load_map(map, unknown="blocked" if unknown is None else unknown)
+        if grid.resolution is None:
+            raise InvalidRequestError(
+                f"{grid.source or 'the grid'} has no resolution, so a plan in metres cannot be placed on it "
+                "(Moving AI maps and ASCII grids are in cells); give it one with load_map(path, resolution=...) "
+                "or Grid(..., resolution=...), or plan in cells with gridnav.Planner"
+            )
         self.map = grid
         self.robot_radius_m = check_metres("robot_radius_m", robot_radius_m)
         self.grid = inflate(grid, robot_radius_m, inflation_radius_m=inflation_radius_m,
                             cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight)
         self.planner = Planner(self.grid, **plan_options)
         self._labels: np.ndarray | None = None
+        self._clearance: np.ndarray | None = None
 
     def _reachable(self, cell: Cell) -> np.ndarray:
         """The free cells of the inflated grid a plan from ``cell`` can reach (labels computed once)."""
@@ -238,6 +249,13 @@ class WorldPlanner:
         if self.grid.blocked[cell]:
             return np.zeros(self.grid.shape, dtype=bool)
         return self._labels == self._labels[cell]
+
+    def _shortcut(self, path: np.ndarray) -> np.ndarray:
+        """The path as straight segments that keep the robot's clearance (:func:`shortcut_path`)."""
+        if self._clearance is None:
+            self._clearance = clearance_cells_squared(self.map.blocked)
+        return shortcut_path(path, self.grid, self.map.blocked, self.robot_radius_m / self.grid.resolution,  # type: ignore[operator]
+                             corner_cutting=self.planner.options.corner_cutting, clearance_d2=self._clearance)
 
     def _escape(self, point: tuple[float, float], within_m: float) -> tuple[Cell, float] | None:
         """The nearest inflated-free cell within ``within_m`` that a straight move from ``point`` reaches over free map cells."""
@@ -277,7 +295,11 @@ class WorldPlanner:
         goal point and at most this far from it (ties: lower row, then lower
         column); the result then has ``goal_adjusted`` True and ``goal_offset_m``.
 
-        ``simplify=True`` keeps only the turns and the ends as waypoints.
+        ``simplify=True`` replaces the cell path by the straight segments of
+        :func:`gridnav.robot.shortcut_path`: each in line of sight on the
+        inflated grid, at least the robot's radius from every blocked cell
+        centre of the map, and no nearer the walls than the cells it replaces
+        where there are inflation costs; ``length_m`` is then their length.
         """
         start_pt = _point("start_xy", start_xy)
         goal_pt = _point("goal_xy", goal_xy)
@@ -315,9 +337,10 @@ class WorldPlanner:
 
         # 3) Plan on the inflated grid with the core planner.
         result = self.planner.plan(start, goal)
-        path = simplify_path(result.path) if simplify else result.path
+        path = self._shortcut(result.path) if simplify and result.found else result.path
         waypoints = path_to_world(grid, path)
-        length_m = float(result.length) * grid.resolution if result.found else float("nan")  # type: ignore[operator]
+        length = float(result.length) if path is result.path else path_length(path)
+        length_m = length * grid.resolution if result.found else float("nan")  # type: ignore[operator]
         return WorldPlan(
             result, waypoints, length_m, grid, self.map, start_xy=start_pt, goal_xy=goal_pt,
             start_cell=start, goal_cell=goal, robot_radius_m=self.robot_radius_m,

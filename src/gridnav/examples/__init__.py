@@ -1,0 +1,78 @@
+"""Small example maps shipped with gridnav, so every example runs without downloading data.
+
+:func:`path` gives the file of an example by name; the command line takes the
+same names as ``example:NAME`` wherever it takes a map (``gridnav plan
+example:arena.map --start 3,3 --goal 40,45``), and ``gridnav examples`` lists
+them. The files are third-party data, copied byte for byte; ``SOURCES.md``
+beside them says where each comes from and under which licence.
+
+============================== ==============================================================
+name                           what
+============================== ==============================================================
+``arena.map``                  Moving AI 49x49 game map (Dragon Age: Origins)
+``arena.map.scen``             its 160 Moving AI scenarios with published optimal lengths
+``maze-32-32-2.map``           Moving AI 32x32 maze with corridors 2 cells wide
+``maze-32-32-2-random-1.scen`` its 333 scenarios with published optimal lengths
+``turtlebot3_world/map.yaml``  ROS map_server map of the TurtleBot3 world (0.05 m per cell)
+============================== ==============================================================
+
+>>> import gridnav
+>>> grid = gridnav.load_map(gridnav.examples.path("arena.map"))
+>>> grid.shape
+(49, 49)
+>>> scenario = gridnav.load_scenarios(gridnav.examples.path("arena.map.scen"))[-1]
+>>> result = gridnav.plan(grid, scenario.start, scenario.goal)
+>>> abs(result.length - scenario.optimal_length) <= scenario.length_tolerance
+True
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import UnknownOptionError
+
+__all__ = ["EXAMPLES", "names", "path", "describe", "CLI_PREFIX", "UnknownOptionError"]
+
+# name (a path relative to this folder) -> what the file is.
+EXAMPLES: dict[str, str] = {
+    "arena.map": "Moving AI 49x49 game map (Dragon Age: Origins)",
+    "arena.map.scen": "160 Moving AI scenarios on arena.map with published optimal lengths",
+    "maze-32-32-2.map": "Moving AI 32x32 maze, corridors 2 cells wide",
+    "maze-32-32-2-random-1.scen": "333 Moving AI scenarios on maze-32-32-2.map with published optimal lengths",
+    "turtlebot3_world/map.yaml": "ROS map_server map of the TurtleBot3 world, 384x384 cells of 0.05 m (+ map.pgm)",
+}
+
+# How the command line names an example where it takes a map file.
+CLI_PREFIX = "example:"
+
+_FOLDER = Path(__file__).resolve().parent
+
+
+def names() -> list[str]:
+    """The names :func:`path` accepts, in the order of :data:`EXAMPLES`."""
+    return list(EXAMPLES)
+
+
+def path(name: str) -> Path:
+    """The file of the example map or scenario list ``name`` (one of :func:`names`).
+
+    Raises :class:`gridnav.UnknownOptionError` (listing the names) for any other
+    name.
+
+    >>> path("turtlebot3_world/map.yaml").name
+    'map.yaml'
+    >>> path("arena")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    gridnav.errors.UnknownOptionError: unknown example map 'arena'; valid values: arena.map, ...
+    """
+    if name not in EXAMPLES:
+        raise UnknownOptionError("example map", name, EXAMPLES)
+    return _FOLDER / name
+
+
+def describe(name: str) -> str:
+    """One line saying what the example ``name`` is."""
+    path(name)  # refuses unknown names
+    return EXAMPLES[name]
