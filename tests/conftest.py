@@ -32,6 +32,31 @@ def require_shared_data(*parts: str) -> Path:
     return path
 
 
+# The oracle subset that ships with the tests (three Moving AI maps with their scenarios, the Nav2
+# depot map), and the example maps that ship in the package (arena, a maze, the TurtleBot3 world).
+TEST_DATA = ROOT / "tests" / "data"
+EXAMPLES = ROOT / "src" / "gridnav" / "examples"
+
+
+def oracle_path(category: str, *parts: str) -> Path:
+    """An oracle file that is always here, else one of the full shared set (skipping where it is absent).
+
+    ``oracle_path("movingai", "arena.map")``, ``oracle_path("ros", "nav2_depot", "depot.yaml")``: the
+    copy in ``tests/data/<category>/``, else the package's example of the same name (the examples
+    keep the shared data's layout without the category folder), else ``<shared data>/<category>/``.
+    All three hold byte-for-byte copies of the same third-party files.
+    """
+    for candidate in (TEST_DATA.joinpath(category, *parts), EXAMPLES.joinpath(*parts)):
+        if candidate.exists():
+            return candidate
+    return require_shared_data(category, *parts)
+
+
+def ros_map(name: str) -> Path:
+    """``ros_map("nav2_depot/depot.yaml")``: :func:`oracle_path` of a map_server map."""
+    return oracle_path("ros", *name.split("/"))
+
+
 @pytest.fixture
 def movingai_dir() -> Path:
     return require_shared_data("movingai")

@@ -11,16 +11,17 @@ import pytest
 import yaml
 from PIL import Image
 
+from conftest import ros_map
 from conftest import run_cli as run
 
-TB3 = ("turtlebot3_world", "map.yaml")
+TB3 = ros_map("turtlebot3_world/map.yaml")
 ROBOT = ["--start-xy", "-2.0,-0.5", "--goal-xy", "1.5,0.5", "--robot-radius", "0.2"]
 
 
 
 
-def test_plan_in_metres_json(ros_dir, capsys):
-    code, out, err = run(["plan", ros_dir.joinpath(*TB3), *ROBOT, "--json"], capsys)
+def test_plan_in_metres_json(capsys):
+    code, out, err = run(["plan", TB3, *ROBOT, "--json"], capsys)
     assert code == 0, err
     record = json.loads(out)
     assert record["status"] == "FOUND"
@@ -32,9 +33,9 @@ def test_plan_in_metres_json(ros_dir, capsys):
 
 
 @pytest.mark.parametrize("suffix", [".json", ".csv", ".yaml"])
-def test_out_by_suffix(ros_dir, tmp_path, capsys, suffix):
+def test_out_by_suffix(tmp_path, capsys, suffix):
     out_path = tmp_path / f"path{suffix}"
-    code, out, err = run(["plan", ros_dir.joinpath(*TB3), *ROBOT, "--simplify", "--json", "--out", out_path], capsys)
+    code, out, err = run(["plan", TB3, *ROBOT, "--simplify", "--json", "--out", out_path], capsys)
     assert code == 0, err
     waypoints = json.loads(out)["waypoints"]
     text = out_path.read_text()
@@ -51,21 +52,21 @@ def test_out_by_suffix(ros_dir, tmp_path, capsys, suffix):
         assert all(p["header"]["frame_id"] == "map" and p["pose"]["orientation"]["w"] == 1.0 for p in doc["poses"])
 
 
-def test_plot_writes_a_png(ros_dir, tmp_path, capsys):
+def test_plot_writes_a_png(tmp_path, capsys):
     plot = tmp_path / "plan.png"
-    code, _, err = run(["plan", ros_dir.joinpath(*TB3), *ROBOT, "--plot", plot], capsys)
+    code, _, err = run(["plan", TB3, *ROBOT, "--plot", plot], capsys)
     assert code == 0, err
     with Image.open(plot) as img:
         assert img.format == "PNG" and min(img.size) > 100
 
 
-def test_info_shows_counts_resolution_origin(ros_dir, capsys):
-    code, out, _ = run(["info", ros_dir.joinpath(*TB3), "--json"], capsys)
+def test_info_shows_counts_resolution_origin(capsys):
+    code, out, _ = run(["info", TB3, "--json"], capsys)
     facts = json.loads(out)
     assert code == 0
     assert (facts["rows"], facts["cols"], facts["resolution"], facts["origin"]) == (384, 384, 0.05, [-10.0, -10.0])
     assert (facts["free"], facts["occupied"], facts["unknown"]) == (7939, 795, 138722)
-    code, out, _ = run(["info", ros_dir / "nav2_depot" / "depot.yaml"], capsys)
+    code, out, _ = run(["info", ros_map("nav2_depot/depot.yaml")], capsys)
     assert code == 0 and "occupied    5947" in out and "unknown     0" in out
 
 

@@ -34,7 +34,7 @@ from gridnav.heuristics import HEURISTICS
 from gridnav.pipeline import Outcome
 from gridnav.registry import ALGORITHMS, AlgorithmSpec, register_algorithm, unregister_algorithm
 
-from conftest import require_shared_data
+from conftest import oracle_path
 from oracle import check_path, check_polyline, distances_from
 
 ALL_RULES = ("never", "one", "always")
@@ -200,14 +200,13 @@ def test_moving_ai_sample_meets_the_published_optima(name, backend):
 
     spec = ALGORITHMS[name]
     options = gridnav.PlanOptions(algorithm=name, heuristic="octile")
-    folder = require_shared_data("movingai")
     bound = spec.cost_bound(options)
     checked = 0
     for scen, map_name in (("arena.map.scen", "arena.map"), ("den312d.map.scen", "den312d.map"),
                            ("maze-32-32-2-random-1.scen", "maze-32-32-2.map")):
-        grid = load_map(folder / map_name)
+        grid = load_map(oracle_path("movingai", map_name))
         planner = gridnav.Planner(grid, algorithm=name, heuristic="octile", backend=backend)
-        for s in load_scenarios(folder / scen)[::8]:
+        for s in load_scenarios(oracle_path("movingai", scen))[::8]:
             result = planner.plan(s.start, s.goal)
             assert result, (scen, s.line)
             if spec.path_kind == "cells":

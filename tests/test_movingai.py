@@ -2,6 +2,8 @@
 
 The reference engine is slow on 512x512 maps, so the large files are sampled
 evenly across their buckets; the compiled engine's tests run every scenario.
+The small maps come with the tests (``tests/data/movingai``), so their checks
+always run; the others need the full shared set.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import pytest
 
 import gridnav
 
-from conftest import require_shared_data, shared_data_dir
+from conftest import TEST_DATA, oracle_path, require_shared_data
 
 # scenario file -> map file (found by the .scen file's own name, not its map column)
 SCENARIO_FILES = {
@@ -52,19 +54,23 @@ def _budget(grid, algorithm):
 
 @pytest.fixture(scope="module")
 def loaded():
-    require_shared_data("movingai")
     cache = {}
 
     def get(scen_name):
         if scen_name not in cache:
-            folder = shared_data_dir() / "movingai"
             cache[scen_name] = (
-                gridnav.load_map(folder / SCENARIO_FILES[scen_name]),
-                gridnav.load_scenarios(folder / scen_name),
+                gridnav.load_map(oracle_path("movingai", SCENARIO_FILES[scen_name])),
+                gridnav.load_scenarios(oracle_path("movingai", scen_name)),
             )
         return cache[scen_name]
 
     return get
+
+
+def test_the_subset_in_the_tests_is_part_of_the_full_set():
+    shipped = sorted(p.name for p in (TEST_DATA / "movingai").glob("*.scen"))
+    assert shipped == ["arena.map.scen", "den312d.map.scen", "maze-32-32-2-random-1.scen"]
+    assert set(shipped) <= set(SCENARIO_FILES)
 
 
 def test_every_scenario_file_is_listed():
@@ -73,6 +79,7 @@ def test_every_scenario_file_is_listed():
 
 
 def test_scenario_counts_and_versions(loaded):
+    require_shared_data("movingai")
     total = sum(len(loaded(name)[1]) for name in SCENARIO_FILES)
     assert total == 22_294  # the folder's SOURCES.md states this count
     grid, scenarios = loaded("AR0011SR.map.scen")  # the 'version 1.0', space-separated file

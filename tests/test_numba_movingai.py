@@ -1,4 +1,4 @@
-"""Every Moving AI scenario in the shared data is met by the compiled A* and Dijkstra.
+"""Moving AI scenarios met by the compiled A* and Dijkstra: the subset of the tests always, the full shared set too.
 
 The published optimal lengths assume sqrt(2) diagonals and no corner cutting,
 which is ``neighborhood=8, corner_cutting="never"``; each scenario's tolerance
@@ -14,13 +14,11 @@ import pytest
 
 from gridnav import Planner, load_map, load_scenarios
 
-from conftest import require_shared_data
+from conftest import TEST_DATA, require_shared_data
 
 EXPECTED_SCENARIOS = 22294
-
-
-def _scenario_files() -> list[Path]:
-    return sorted(require_shared_data("movingai").glob("*.scen"))
+# arena 160 + den312d 320 + maze-32-32-2 333, as their files say (tests/data/movingai/SOURCES.md).
+EXPECTED_SUBSET = 813
 
 
 def _check_moves(grid, path) -> None:
@@ -36,11 +34,9 @@ def _check_moves(grid, path) -> None:
     assert not blocked[frm[:, 0], frm[:, 1] + d[:, 1]].any()
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
-def test_numba_meets_every_published_optimal_length(algorithm):
+def _meet_every_published_length(scenario_files: list[Path], algorithm: str) -> int:
     checked = 0
-    for scen in _scenario_files():
+    for scen in scenario_files:
         scenarios = load_scenarios(scen)
         grid = load_map(scen.parent / Path(scenarios[0].map_name).name)
         planner = Planner(grid, algorithm=algorithm, heuristic="octile", neighborhood=8,
@@ -53,4 +49,17 @@ def test_numba_meets_every_published_optimal_length(algorithm):
             assert abs(result.cost - result.length) <= 1e-9 * max(1.0, result.length), where  # a sum vs. a product
             _check_moves(grid, result.path)
             checked += 1
-    assert checked == EXPECTED_SCENARIOS
+    return checked
+
+
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+def test_numba_meets_the_published_lengths_of_the_subset_in_the_tests(algorithm):
+    files = sorted((TEST_DATA / "movingai").glob("*.scen"))
+    assert _meet_every_published_length(files, algorithm) == EXPECTED_SUBSET
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+def test_numba_meets_every_published_optimal_length(algorithm):
+    files = sorted(require_shared_data("movingai").glob("*.scen"))
+    assert _meet_every_published_length(files, algorithm) == EXPECTED_SCENARIOS

@@ -13,6 +13,7 @@ from scipy.spatial import cKDTree
 
 import gridnav
 from gridnav.robot import TIE_TOLERANCE, clearance_cells_squared, simplify_path
+from conftest import ros_map
 from mapserver_oracle import cell_centres, read_ros_map
 
 # ----------------------------------------------------------- world <-> cell
@@ -73,8 +74,8 @@ def test_world_coordinates_need_a_resolution():
         gridnav.inflate(grid, 0.2)
 
 
-def test_real_map_corners(ros_dir):
-    grid = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")  # origin (-10, -10), 0.05 m, 384 x 384
+def test_real_map_corners():
+    grid = gridnav.load_map(ros_map("turtlebot3_world/map.yaml"))  # origin (-10, -10), 0.05 m, 384 x 384
     assert grid.world_to_cell(-10.0, -10.0) == (383, 0)
     assert grid.cell_to_world(383, 0) == pytest.approx((-9.975, -9.975))
     assert grid.cell_to_world(0, 383) == pytest.approx((-10 + 383.5 * 0.05, -10 + 383.5 * 0.05))
@@ -195,12 +196,12 @@ def _sample_segments(points: np.ndarray, step: float) -> np.ndarray:
 
 @pytest.mark.parametrize("name,radius", [("turtlebot3_world/map.yaml", 0.2), ("nav2_depot/depot.yaml", 0.3)])
 @pytest.mark.parametrize("simplify", [False, True])
-def test_inflated_plans_keep_the_radius_clear(ros_dir, name, radius, simplify):
-    oracle = read_ros_map(ros_dir / name)
+def test_inflated_plans_keep_the_radius_clear(name, radius, simplify):
+    oracle = read_ros_map(ros_map(name))
     res = float(oracle["resolution"])
     ox, oy = (float(v) for v in oracle["origin"][:2])
     obstacles = cKDTree(cell_centres(oracle["occupied"] | oracle["unknown"], res, ox, oy))
-    planner = gridnav.WorldPlanner(ros_dir / name, robot_radius_m=radius)
+    planner = gridnav.WorldPlanner(ros_map(name), robot_radius_m=radius)
     free_centres = cell_centres(~planner.grid.blocked, res, ox, oy)
     rng = np.random.default_rng(7)
     found = 0

@@ -15,9 +15,10 @@ from PIL import Image
 
 import gridnav
 from gridnav.io.rosmap import read_map_yaml
+from conftest import ros_map
 from mapserver_oracle import map_server_trinary, read_pgm_p5
 
-# Published in ../shared/data/ros/SOURCES.md (computed there from the images, not by gridnav).
+# Published in the maps' SOURCES.md (computed there from the images, not by gridnav).
 PUBLISHED_COUNTS = {
     "turtlebot3_world/map.yaml": (7939, 795, 138722),
     "nav2_depot/depot.yaml": (179481, 5947, 0),
@@ -25,8 +26,8 @@ PUBLISHED_COUNTS = {
 
 
 @pytest.mark.parametrize("name", sorted(PUBLISHED_COUNTS))
-def test_real_maps_match_an_independent_reading(ros_dir, name):
-    yaml_path = ros_dir / name
+def test_real_maps_match_an_independent_reading(name):
+    yaml_path = ros_map(name)
     doc = yaml.safe_load(yaml_path.read_text())
     pixels = read_pgm_p5(yaml_path.parent / doc["image"])
     free, occupied, unknown = map_server_trinary(pixels, doc)
@@ -44,13 +45,13 @@ def test_real_maps_match_an_independent_reading(ros_dir, name):
     np.testing.assert_array_equal(as_free.unknown, unknown)
 
 
-def test_depot_grey_205_is_free_and_turtlebot_grey_205_is_unknown(ros_dir):
-    depot = gridnav.load_map(ros_dir / "nav2_depot" / "depot.yaml")
-    pixels = read_pgm_p5(ros_dir / "nav2_depot" / "depot.pgm")
+def test_depot_grey_205_is_free_and_turtlebot_grey_205_is_unknown():
+    depot = gridnav.load_map(ros_map("nav2_depot/depot.yaml"))
+    pixels = read_pgm_p5(ros_map("nav2_depot/depot.pgm"))
     assert (pixels == 205).any()
     assert not depot.blocked[pixels == 205].any()
-    tb3 = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")
-    tb3_pixels = read_pgm_p5(ros_dir / "turtlebot3_world" / "map.pgm")
+    tb3 = gridnav.load_map(ros_map("turtlebot3_world/map.yaml"))
+    tb3_pixels = read_pgm_p5(ros_map("turtlebot3_world/map.pgm"))
     assert tb3.unknown[tb3_pixels == 205].all()
 
 

@@ -44,6 +44,10 @@ def info_command(map_path: Path | None, as_json: bool, unknown: str | None, reso
             for name, line in value.items():
                 click.echo(f"{key + ' ' + name:<19} {line}")
             continue
+        if key == "unknown_plans_as":
+            continue
+        if key == "unknown" and "unknown_plans_as" in facts:
+            value = f"{value} (planned as {facts['unknown_plans_as']})"
         if key == "blocked" and facts.get("unknown_plans_as") == "blocked":
             value = f"{value} (as planned: occupied + unknown)"
         elif key == "blocked" and "occupied" in facts:
