@@ -50,7 +50,8 @@ def test_contract_algorithm_table_matches_the_registry():
 
 
 @pytest.mark.parametrize("page", ["README.md", "docs/contract.md"])
-def test_examples_in_the_docs_run(page):
+def test_examples_in_the_docs_run(page, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the examples read the maps shipped with gridnav, from any folder
     path = ROOT / page
     if not path.exists():
         pytest.fail(f"{page} is missing")
@@ -67,21 +68,37 @@ def console_examples(page):
             yield command.split(), int(m.group(1)) if m else 0
 
 
-@pytest.mark.parametrize("page", ["README.md", "docs/cli.md"])
-def test_console_examples_run_with_their_documented_exit_code(page):
+DOC_PAGES = ["README.md", "docs/cli.md", "docs/robot-maps.md"]
+
+
+@pytest.mark.parametrize("page", DOC_PAGES)
+def test_console_examples_run_with_their_documented_exit_code(page, tmp_path):
+    """Every ``$ gridnav ...`` line, run as written from an empty temporary folder."""
     import subprocess
     import sys
 
-    from conftest import require_shared_data, shared_data_dir
-
     examples = list(console_examples(page))
     assert examples, f"{page} shows no console example"
-    if any("../shared/data" in " ".join(cmd) for cmd, _ in examples):
-        require_shared_data()
-    data = str(shared_data_dir())
     for command, code in examples:
-        # the docs name the data where a checkout finds it; GRIDNAV_DATA may move it
-        argv = [sys.executable, "-m", "gridnav.cli", *(a.replace("../shared/data", data) for a in command[1:])]
-        proc = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=300)
+        assert not any("shared/data" in a for a in command), f"{page}: {command} needs data a user does not have"
+        argv = [sys.executable, "-m", "gridnav", *command[1:]]
+        proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
         assert proc.returncode == code, (command, proc.stderr)
         assert "Traceback" not in proc.stderr
+
+
+def python_blocks(page):
+    """The ```python blocks of a page that are scripts (not doctests)."""
+    text = (ROOT / page).read_text()
+    return [block for block in re.findall(r"```python\n(.*?)```", text, re.S) if not block.lstrip().startswith(">>>")]
+
+
+@pytest.mark.parametrize("page", DOC_PAGES)
+def test_python_examples_run_from_any_folder(page, tmp_path, monkeypatch):
+    import contextlib
+    import io
+
+    monkeypatch.chdir(tmp_path)
+    for code in python_blocks(page):
+        with contextlib.redirect_stdout(io.StringIO()):
+            exec(compile(code, page, "exec"), {})
