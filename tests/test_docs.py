@@ -72,19 +72,18 @@ DOC_PAGES = ["README.md", "docs/cli.md", "docs/robot-maps.md"]
 
 
 @pytest.mark.parametrize("page", DOC_PAGES)
-def test_console_examples_run_with_their_documented_exit_code(page, tmp_path):
-    """Every ``$ gridnav ...`` line, run as written from an empty temporary folder."""
-    import subprocess
-    import sys
+def test_console_examples_run_with_their_documented_exit_code(page, tmp_path, monkeypatch, capsys):
+    """Every ``$ gridnav ...`` line, run as written (through the entry point) from an empty temporary folder."""
+    from conftest import run_cli
 
     examples = list(console_examples(page))
     assert examples, f"{page} shows no console example"
+    monkeypatch.chdir(tmp_path)
     for command, code in examples:
         assert not any("shared/data" in a for a in command), f"{page}: {command} needs data a user does not have"
-        argv = [sys.executable, "-m", "gridnav", *command[1:]]
-        proc = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
-        assert proc.returncode == code, (command, proc.stderr)
-        assert "Traceback" not in proc.stderr
+        status, _, err = run_cli(command[1:], capsys)
+        assert status == code, (command, err)
+        assert "Traceback" not in err
 
 
 def python_blocks(page):

@@ -33,8 +33,8 @@ from .result import PlanResult
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["plot_plan", "plot_world_plan", "plot_values", "plot_field", "animate_search", "save_figure", "COLORS",
-           "FIGURE_FORMATS", "CROPS"]
+__all__ = ["plot_plan", "plot_world_plan", "plot_values", "plot_field", "animate_search", "save_figure",
+           "legend_handles", "COLORS", "LABELS", "FIGURE_FORMATS", "CROPS"]
 
 COLORS = {
     "free": "#ffffff",
@@ -54,8 +54,8 @@ COLORS = {
 LABELS = {
     "blocked": "obstacle",
     "unknown": "unknown",
-    "visited": "searched (entered the open list)",
-    "expanded": "expanded (closed)",
+    "visited": "searched (open list)",
+    "expanded": "expanded (closed list)",
     "inflated": "blocked by the robot's radius",
     "path": "path",
     "start": "start",
@@ -160,6 +160,18 @@ def _legend(ax: "Axes", keys: list[str], colors: dict[str, Any] | None = None) -
 
     ``colors`` overrides the colour of a key where the figure paints it otherwise.
     """
+    handles = legend_handles(keys, colors)
+    if handles:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8,
+                  frameon=False)
+
+
+def legend_handles(keys: list[str], colors: dict[str, Any] | None = None) -> list[Any]:
+    """Legend entries for ``keys`` of :data:`LABELS` (``"blocked"``, ``"visited"``, ``"path"``, ``"start"``, ...).
+
+    For a legend of a whole figure of several maps:
+    ``fig.legend(handles=legend_handles(["blocked", "visited", "expanded", "path", "start", "goal"]))``.
+    """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -173,9 +185,7 @@ def _legend(ax: "Axes", keys: list[str], colors: dict[str, Any] | None = None) -
                                   linestyle="none", label=LABELS[key]))
         else:
             handles.append(Patch(facecolor=colors[key], edgecolor="#606060", linewidth=0.5, label=LABELS[key]))
-    if handles:
-        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8,
-                  frameon=False)
+    return handles
 
 
 def plot_plan(
@@ -214,11 +224,9 @@ def plot_plan(
     ax.imshow(_cell_image(grid, result, show_search), interpolation="nearest", origin="upper")
     if grid_lines is None:
         grid_lines = max(rows, cols) <= 64
-    if grid_lines:
-        ax.set_xticks(np.arange(c0 - 0.5, c1, 1), minor=True)
-        ax.set_yticks(np.arange(r0 - 0.5, r1, 1), minor=True)
-        ax.grid(which="minor", color=COLORS["grid_line"], linewidth=0.5)
-        ax.tick_params(which="minor", length=0)
+    if grid_lines:  # two line collections: far cheaper to draw (and redraw in animations) than minor ticks
+        ax.vlines(np.arange(c0 - 0.5, c1, 1), r0 - 0.5, r1 - 0.5, colors=COLORS["grid_line"], linewidth=0.5)
+        ax.hlines(np.arange(r0 - 0.5, r1, 1), c0 - 0.5, c1 - 0.5, colors=COLORS["grid_line"], linewidth=0.5)
     if len(path):
         marker = "o" if len(path) <= 200 else None
         ax.plot(path[:, 1], path[:, 0], color=COLORS["path"], marker=marker, markersize=4, linewidth=1.5)
@@ -423,14 +431,14 @@ def animate_search(
     path. Long searches are shown in at most ``max_frames`` frames (several
     expansions per frame). ``title``, ``legend`` and ``crop`` are those of
     :func:`plot_plan`; ``start`` and ``goal`` default to the path's ends. Needs a
-    traced result. The file is written atomically, with the permissions of an
-    ordinary file. Returns the number of frames.
+    traced result. The GIF (written with Pillow, ``fps`` frames a second, looping)
+    goes to ``path`` atomically, with the permissions of an ordinary file.
+    Returns the number of frames.
     """
-    import tempfile
-    from pathlib import Path
+    import io
 
-    from matplotlib.animation import FuncAnimation, PillowWriter
     from matplotlib.colors import to_rgb
+    from PIL import Image
 
     from .io.atomic import atomic_write_bytes
 
@@ -450,7 +458,7 @@ def animate_search(
     base = _cell_image(grid, None, False)
 
     size = 6 if max(grid.shape) > 20 else 4.5
-    fig, ax = plt.subplots(figsize=(size + (1.9 if legend else 0.0), size))
+    fig, ax = plt.subplots(figsize=(size + (2.2 if legend else 0.0), size), dpi=dpi)
     if start is None:
         start = tuple(result.path[0]) if len(result.path) else (tuple(order[0]) if len(order) else None)
     if goal is None:
@@ -465,9 +473,10 @@ def animate_search(
     line, = ax.plot([], [], color=COLORS["path"], marker="o", markersize=4, linewidth=1.5)
     if len(result.path):  # plot_plan drew the path; the animation shows it on the last frame only
         ax.get_lines()[0].set_visible(False)
-    counter = ax.text(0.01, 0.99, "", transform=ax.transAxes, ha="left", va="top", fontsize=9, zorder=6,
-                      bbox={"boxstyle": "round,pad=0.25", "facecolor": "white", "edgecolor": "#808080", "alpha": 0.85})
+    # The step counter sits beside the map, under the legend, so it never hides a cell.
+    counter = ax.text(1.03, 0.0, "", transform=ax.transAxes, ha="left", va="bottom", fontsize=9, zorder=6)
     free = ~grid.blocked
+    fig.tight_layout()  # room for the title and the legend beside the map
 
     def draw(frame: int):
         k = cuts[frame]
@@ -480,15 +489,28 @@ def animate_search(
             line.set_data(result.path[:, 1], result.path[:, 0])
         return picture, line, counter
 
-    animation = FuncAnimation(fig, draw, frames=len(cuts), blit=False)
+    # Draw the figure once; each frame then repaints only what changes (the cells, and what lies over
+    # them: grid lines, path, stars, counter) over a copy of the rest, and goes to Pillow as an image.
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    over = sorted([*ax.collections, *ax.lines, counter], key=lambda a: a.get_zorder())
+    frames = []
     try:
-        with tempfile.TemporaryDirectory() as folder:  # PillowWriter writes to a file name; the bytes go atomically
-            scratch = Path(folder) / "search.gif"
-            animation.save(scratch, writer=PillowWriter(fps=fps), dpi=dpi)
-            data = scratch.read_bytes()
+        for frame in range(len(cuts)):
+            draw(frame)
+            canvas.restore_region(background)
+            ax.draw_artist(picture)
+            for artist in over:
+                ax.draw_artist(artist)
+            frames.append(Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()))
+                          .convert("RGB").quantize(colors=255))
     finally:
         plt.close(fig)
-    atomic_write_bytes(path, data)
+    buffer = io.BytesIO()
+    frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)),
+                   loop=0)
+    atomic_write_bytes(path, buffer.getvalue())
     return len(cuts)
 
 

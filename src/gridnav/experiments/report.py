@@ -88,16 +88,24 @@ def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict, ties: dic
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..viz import animate_search, plot_plan, plot_values, save_figure
+    from ..viz import animate_search, legend_handles, plot_plan, plot_values, save_figure
+
+    searched = ["blocked", "visited", "expanded", "path", "start", "goal"]
+
+    def figure_legend(fig) -> None:  # one legend for a figure of several maps, under them
+        fig.legend(handles=legend_handles(searched), loc="lower center", ncol=len(searched), fontsize=9, frameon=False)
 
     written = []
-    ax = plot_values(fig2["grid"], fig2["result"], start=fig2["start"], goal=fig2["goal"],
-                     title="Fig. 2: A*, Manhattan, 4 neighbours (F top; G, H below; side = 10)")
-    ax.figure.set_size_inches(7.5, 6.6)
+    r = fig2["result"]
+    ax = plot_values(fig2["grid"], r, start=fig2["start"], goal=fig2["goal"],
+                     title=f"Fig. 2 (maps/fig2.map): A*, Manhattan, 4 neighbours, length {r.length:.0f}\n"
+                           "F top; G, H below; side = 10")
+    ax.figure.set_size_inches(9.4, 6.6)
     save_figure(ax, out / "fig2_values.png")
     written.append("fig2_values.png")
-    animate_search(t1["grid"], t1["results"][("octile", 8, "never")], out / "fig4_octile_search.gif",
-                   title="octile A*, 8 neighbours: expansion order")
+    r = t1["results"][("octile", 8, "never")]
+    animate_search(t1["grid"], r, out / "fig4_octile_search.gif",
+                   title=f"maps/table1.map: octile A*, 8 neighbours, length {r.length:.2f}")
     written.append("fig4_octile_search.gif")
 
     fig, axes = plt.subplots(3, 3, figsize=(12, 12.6))
@@ -105,21 +113,25 @@ def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict, ties: dic
     for i, (nb, corner) in enumerate(labels):
         for j, heuristic in enumerate(setups.HEURISTIC_ORDER):
             r = t1["results"][(heuristic, nb, corner)]
-            plot_plan(t1["grid"], r, axes[i, j], start=t1["start"], goal=t1["goal"],
+            plot_plan(t1["grid"], r, axes[i, j], start=t1["start"], goal=t1["goal"], legend=False,
                       title=f"{heuristic}, {labels[(nb, corner)]}\n{r.visited} search nodes, {r.path_nodes} path nodes, "
                             f"length {r.length:.2f}")
-    fig.tight_layout()
+    fig.suptitle("Table 1 / Fig. 4: three heuristics on maps/table1.map, (0, 0) -> (9, 9)")
+    figure_legend(fig)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
     save_figure(axes[0, 0], out / "fig4_heuristics.png")
     written.append("fig4_heuristics.png")
 
-    for has_obstacles, name, label in ((False, "fig5_empty.png", "Fig. 5: no obstacles"),
-                                       (True, "fig6_obstacles.png", "Fig. 6: obstacles")):
-        fig, axes = plt.subplots(1, 2, figsize=(9, 5))
+    for has_obstacles, name, label in ((False, "fig5_empty.png", "Fig. 5: no obstacles (maps/empty10.map)"),
+                                       (True, "fig6_obstacles.png", "Fig. 6: obstacles (maps/table1.map)")):
+        fig, axes = plt.subplots(1, 2, figsize=(9, 5.6))
         for ax, nb in zip(axes, (4, 8)):
             r = t2["results"][(has_obstacles, nb)]
-            plot_plan(t2["grids"][has_obstacles], r, ax, start=t2["start"], goal=t2["goal"],
-                      title=f"{label}, octile, {nb} neighbours\n{r.visited} search nodes, length {r.length:.2f}")
-        fig.tight_layout()
+            plot_plan(t2["grids"][has_obstacles], r, ax, start=t2["start"], goal=t2["goal"], legend=False,
+                      title=f"octile, {nb} neighbours\n{r.visited} search nodes, length {r.length:.2f}")
+        fig.suptitle(label)
+        figure_legend(fig)
+        fig.tight_layout(rect=(0, 0.05, 1, 1))
         save_figure(axes[0], out / name)
         written.append(name)
 
@@ -151,11 +163,15 @@ def _figures(out: Path, fig2: dict, t1: dict, t2: dict, summary: dict, ties: dic
 
         grid = Grid(np.array([[ch == "#" for ch in row] for row in example["rows"]]))
         goal = (grid.rows - 1, grid.cols - 1)
-        fig, axes = plt.subplots(1, 2, figsize=(8, 4.4))
+        fig, axes = plt.subplots(1, 2, figsize=(8, 5.0))
         for ax, heuristic in zip(axes, ("octile", "euclidean")):
             r = Planner(grid, heuristic=heuristic).plan((0, 0), goal, trace=True)
-            plot_plan(grid, r, ax, title=f"{heuristic}, 8 neighbours: {r.expanded} expanded")
-        fig.tight_layout()
+            plot_plan(grid, r, ax, legend=False,
+                      title=f"{heuristic}, 8 neighbours\n{r.expanded} expanded, length {r.length:.2f}")
+        fig.suptitle(f"Where ties decide: a {example['size']}x{example['size']} map (no. {example['index']}, "
+                     f"density {100 * example['density']:.0f}%)")
+        figure_legend(fig)
+        fig.tight_layout(rect=(0, 0.06, 1, 1))
         save_figure(axes[0], out / "ties_example.png")
         written.append("ties_example.png")
     return written
