@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
+from typing import Any, overload
 
 import numpy as np
 
@@ -274,7 +275,13 @@ class Grid:
             )
         return (row, col)
 
-    def cell_to_world(self, row, col):
+    @overload
+    def cell_to_world(self, row: int | np.integer, col: int | np.integer) -> tuple[float, float]: ...
+
+    @overload
+    def cell_to_world(self, row: np.ndarray, col: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def cell_to_world(self, row: int | np.integer | np.ndarray, col: int | np.integer | np.ndarray) -> Any:
         """World ``(x, y)`` in metres of the centre of cell ``(row, col)``.
 
         The inverse of :meth:`world_to_cell`: ``world_to_cell(*cell_to_world(r, c))

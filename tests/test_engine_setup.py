@@ -1,0 +1,91 @@
+"""A result's time_s is the search: the compiled kernels load when the planner is built, and that is reported apart.
+
+Each check runs in a fresh interpreter, where nothing is loaded yet. No check
+reads a clock: what is tested is *when* the kernel is loaded (its compiled
+signature exists before the first query) and *where* the one-time cost is
+reported (``Planner.setup_s``, the first result's ``setup_s``, nothing later).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from gridnav.backends import numba_available
+
+pytestmark = pytest.mark.skipif(not numba_available(), reason="numba cannot be imported here")
+
+SCRIPT = """
+import json, sys
+import numpy as np
+import gridnav
+
+grid = gridnav.Grid(np.zeros((5, 5), dtype=bool))
+planner = gridnav.Planner(grid)
+kernels = sys.modules["gridnav._kernels.best_first"], sys.modules["gridnav._kernels.engine"]
+loaded = [bool(kernels[0].best_first.signatures), bool(kernels[1].trace_path.signatures)]
+first, second = planner.plan((0, 0), (4, 4)), planner.plan((0, 0), (4, 4))
+again = gridnav.Planner(grid)
+dijkstra = gridnav.Planner(grid, algorithm="dijkstra")     # the same compiled function as A*
+one_call = gridnav.plan(grid, (0, 0), (4, 4), algorithm="bfs")
+python = gridnav.Planner(grid, backend="python")
+print(json.dumps({
+    "loaded_before_any_query": loaded,
+    "setup_s": planner.setup_s, "detail": planner.setup_detail,
+    "first": first.setup_s, "second": second.setup_s, "record": first.to_dict()["setup_s"],
+    "again": [again.setup_s, again.plan((0, 0), (4, 4)).setup_s, again.setup_detail],
+    "dijkstra": dijkstra.setup_s,
+    "bfs_plan": one_call.setup_s,
+    "python": [python.setup_s, python.setup_detail],
+}))
+"""
+
+
+def run(env: dict[str, str] | None = None) -> dict:
+    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=600,
+                          env={**os.environ, **(env or {})})
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)
+
+
+def test_the_kernel_is_loaded_when_the_planner_is_built_and_reported_once():
+    facts = run()
+    assert facts["loaded_before_any_query"] == [True, True]  # so the first query's time_s has no load in it
+    assert facts["setup_s"] > 0 and "numba" in facts["detail"]
+    assert facts["first"] == facts["setup_s"] == facts["record"]  # the planner's first result carries it
+    assert facts["second"] == 0.0
+    assert facts["again"] == [0.0, 0.0, ""]  # later planners pay nothing
+    assert facts["dijkstra"] == 0.0  # its kernel function is A*'s, already in memory
+    assert facts["bfs_plan"] > 0  # plan() builds a planner: the call that loads BFS's kernel says so
+    assert facts["python"][0] > 0 and facts["python"][1] == "importing the python reference engine"
+
+
+@pytest.mark.slow
+def test_setup_detail_tells_a_compilation_from_a_cache_load(tmp_path):
+    cache = {"NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
+    fresh = run(cache)
+    assert fresh["detail"] == "importing numba, compiling the kernel (numba caches it for later processes)"
+    cached = run(cache)
+    assert cached["detail"] == "importing numba, loading the compiled kernel from numba's cache"
+    assert fresh["loaded_before_any_query"] == cached["loaded_before_any_query"] == [True, True]
+
+
+def test_a_search_after_setup_still_equals_the_reference():
+    """Loading on a tiny map first changes nothing in the planner's own searches."""
+    import numpy as np
+
+    import gridnav
+
+    rng = np.random.default_rng(3)
+    blocked = rng.random((30, 40)) < 0.3
+    blocked[0, 0] = blocked[-1, -1] = False
+    grid = gridnav.Grid(blocked)
+    for algorithm in [name for name, spec in gridnav.ALGORITHMS.items() if spec.kernel is not None]:
+        fast = gridnav.Planner(grid, algorithm=algorithm, backend="numba").plan((0, 0), (29, 39))
+        slow = gridnav.Planner(grid, algorithm=algorithm, backend="python").plan((0, 0), (29, 39))
+        assert (fast.status, fast.path.tolist(), fast.expanded, fast.visited) == (
+            slow.status, slow.path.tolist(), slow.expanded, slow.visited), algorithm
