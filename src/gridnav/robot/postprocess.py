@@ -7,7 +7,7 @@ from decimal import Decimal
 
 import numpy as np
 
-from ..geometry import line_of_sight, segment_cells
+from ..geometry import line_cells, line_of_sight, segment_cells
 from ..grid import Grid
 
 __all__ = ["simplify_path", "shortcut_path", "path_to_world", "world_decimals", "MAX_WORLD_DECIMALS"]
@@ -80,13 +80,15 @@ def shortcut_path(
     * every point of it is at least ``radius_cells`` (cell widths) from the centre
       of every ``obstacles`` cell (the map before inflation), ties up to rounding
       counting as clear, as :func:`gridnav.robot.inflate` counts them;
-    * with a cost array on ``free_space``, no cell it touches costs more than the
-      dearest cell of the part of the path it replaces (so it keeps as far from
-      walls as that part did).
+    * with a cost array on ``free_space``, no cell it passes through costs more
+      than the dearest cell of the part of the path it replaces (so it keeps as
+      far from walls as that part did).
 
     So the clearance rule that inflation gives the cell path holds on every
-    segment of the result, and the result is never longer than the path. The
-    ends are kept; ``clearance_d2`` (:func:`gridnav.robot.costmap.clearance_cells_squared`
+    segment of the result, and the result is never longer than the path. Every
+    straight run of the path is itself a valid segment, so the walk reaches at
+    least each turn of the path in order: the result has no more waypoints than
+    the path's ends and turns (:func:`simplify_path`). The ends are kept; ``clearance_d2`` (:func:`gridnav.robot.costmap.clearance_cells_squared`
     of ``obstacles``) may be passed to save computing it.
 
     >>> blocked = np.zeros((5, 9), dtype=bool); blocked[2, 4] = True   # one obstacle on the straight line
@@ -111,9 +113,9 @@ def shortcut_path(
             return False
         if not _clear_of_obstacles(a, b, obstacles, clearance_d2, radius_cells):
             return False
-        if cost is not None:
-            touched = segment_cells(a, b, blocked.shape)
-            if cost[touched[:, 0], touched[:, 1]].max() > cost[path[i:j + 1, 0], path[i:j + 1, 1]].max():
+        if cost is not None:  # the cells the segment passes through (a corner point touches, it does not enter)
+            entered = np.array([(int(a[0]), int(a[1]))] + [(r, c) for r, c, _ in line_cells(a, b)])
+            if cost[entered[:, 0], entered[:, 1]].max() > cost[path[i:j + 1, 0], path[i:j + 1, 1]].max():
                 return False
         return True
 
