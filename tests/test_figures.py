@@ -189,3 +189,29 @@ def test_paper_figures_and_gif_get_ordinary_permissions(tmp_path):
     files = [p for p in out.rglob("*") if p.is_file()]
     assert any(p.suffix == ".gif" for p in files) and any(p.suffix == ".png" for p in files)
     assert {p.stat().st_mode & 0o777 for p in files} == {0o666 & ~mask}
+
+
+def test_the_demo_figure_has_one_legend_and_a_title_naming_its_map(tmp_path, monkeypatch, capsys):
+    from conftest import run_cli
+
+    from gridnav import demo, viz
+
+    drawn = []
+
+    def keep_and_save(ax, path, dpi=120):
+        drawn.append(ax.figure)
+        real_save(ax, path, dpi)
+
+    real_save = viz.save_figure
+    monkeypatch.setattr(viz, "save_figure", keep_and_save)
+    code, out, err = run_cli(["demo", "--out", tmp_path / "d"], capsys)
+    assert code == 0 and err == "" and "figure written to" in out
+    (fig,) = drawn
+    assert [ax.get_legend() for ax in fig.axes] == [None, None, None]  # one legend for the three maps
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == [
+        LABELS[k] for k in ("blocked", "visited", "expanded", "path", "start", "goal")]
+    assert fig.get_suptitle() == f"built-in 10x10 map {demo.demo_grid().source}, 8 neighbours"
+    assert [p.name for p in (tmp_path / "d").iterdir()] == ["demo.png"]
+    with Image.open(tmp_path / "d" / "demo.png") as image:
+        assert image.format == "PNG"

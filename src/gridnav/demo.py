@@ -23,7 +23,7 @@ def demo_grid(seed: int = 15, size: int = 10, density: float = 0.25) -> Grid:
 
 def run_demo(out: Path, echo: Callable[[str], None] = print) -> Path:
     """Plan corner to corner with three heuristics; print a table; write ``out/demo.png``."""
-    from .viz import save_figure, plot_plan
+    from .viz import legend_handles, plot_plan, save_figure
     import matplotlib.pyplot as plt
 
     out.mkdir(parents=True, exist_ok=True)
@@ -35,7 +35,12 @@ def run_demo(out: Path, echo: Callable[[str], None] = print) -> Path:
     for ax, heuristic in zip(axes, ("manhattan", "euclidean", "octile")):
         result = Planner(grid, heuristic=heuristic).plan(start, goal, trace=True)
         echo(f"{heuristic:<11} {result.visited:>12} {result.expanded:>9} {result.path_nodes:>10} {result.length:>8.3f}")
-        plot_plan(grid, result, ax=ax, title=f"{heuristic}: {result.visited} searched, length {result.length:.2f}")
+        plot_plan(grid, result, ax=ax, legend=False,
+                  title=f"{heuristic}: {result.visited} searched, length {result.length:.2f}")
+    keys = ["blocked", "visited", "expanded", "path", "start", "goal"]
+    fig.suptitle(f"built-in {grid.rows}x{grid.cols} map {grid.source}, 8 neighbours")
+    fig.legend(handles=legend_handles(keys), loc="lower center", ncol=len(keys), fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 0.95))
     target = out / "demo.png"
     save_figure(axes[0], target)
     echo(f"figure written to {target}")
