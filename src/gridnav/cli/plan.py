@@ -90,7 +90,7 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
                 "(default 0,0), or plan in cells with --start R,C --goal R,C"
             )
         return _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, simplify, as_json, out, plot, crop, plan_options)
+                           cost_scaling, simplify, as_json, out, out_format, plot, crop, plan_options)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         verb = "applies" if len(given) == 1 else "apply"
@@ -137,7 +137,7 @@ def _title(grid, what: str, result, length_m: float | None = None) -> str:
 
 
 def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, simplify, as_json, out, plot, crop, plan_options) -> int:
+                cost_scaling, simplify, as_json, out, out_format, plot, crop, plan_options) -> int:
     from ..io.atomic import atomic_write_text
     from ..robot import WorldPlanner
 
@@ -162,7 +162,7 @@ def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_esc
     if out is not None:
         from ..io.paths import format_path
 
-        atomic_write_text(out, format_path(route, out.suffix.lower()))
+        atomic_write_text(out, format_path(route, out_format))
     if plot is not None:
         from ..viz import plot_world_plan, save_figure
 
