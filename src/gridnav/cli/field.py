@@ -12,13 +12,13 @@ import numpy as np
 from ..options import OPTIONS
 from ..search.fields import FIELD_DIRECTIONS
 from . import EXIT_OK, cli
-from ._params import CELL, ValueChoice, check_writable
+from ._params import CELL, MAP, ValueChoice, check_writable
 
 OUT_SUFFIXES = (".npy", ".png")
 
 
 @cli.command("field")
-@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="MAP", type=MAP)
 @click.option("--source", "sources", type=CELL, multiple=True, required=True,
               help="A source cell as ROW,COL; repeat for several (the field is the cost to the nearest).")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
@@ -39,7 +39,10 @@ OUT_SUFFIXES = (".npy", ".png")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
 def field_command(map_path: Path, sources, out: Path, direction, max_cost, neighborhood, corner_cutting, backend,
                   unknown, as_json) -> int:
-    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out."""
+    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out.
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
+    """
     from ..fields import distance_field
     from ..io import load_map
     from ..io.atomic import atomic_write_bytes
@@ -61,9 +64,9 @@ def field_command(map_path: Path, sources, out: Path, direction, max_cost, neigh
         np.save(buffer, field)
         atomic_write_bytes(out, buffer.getvalue())
     else:
-        from ..viz import plot_field, save_figure
+        from ..viz import _source_name, plot_field, save_figure
 
-        title = f"{direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
+        title = f"{_source_name(grid)}: {direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
         save_figure(plot_field(grid, field, sources=sources, title=title), out)
     if as_json:
         click.echo(json.dumps(summary))
