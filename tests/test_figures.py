@@ -215,3 +215,36 @@ def test_the_demo_figure_has_one_legend_and_a_title_naming_its_map(tmp_path, mon
     assert [p.name for p in (tmp_path / "d").iterdir()] == ["demo.png"]
     with Image.open(tmp_path / "d" / "demo.png") as image:
         assert image.format == "PNG"
+
+
+def test_a_field_heat_map_has_a_legend_below_it_and_names_its_map(tmp_path, monkeypatch, capsys):
+    from conftest import run_cli
+
+    from gridnav import viz
+
+    drawn = []
+
+    def keep_and_save(ax, path, dpi=120):
+        drawn.append(ax)
+        real_save(ax, path, dpi)
+
+    real_save = viz.save_figure
+    monkeypatch.setattr(viz, "save_figure", keep_and_save)
+    target = tmp_path / "field.png"
+    code, out, err = run_cli(["field", "example:arena.map", "--source", "3,3", "--source", "40,45", "--max-cost", "20",
+                              "--out", target], capsys)
+    assert code == 0 and err == "" and target.is_file()
+    (ax,) = drawn
+    assert ax.get_title().startswith("arena.map: to sources, 8 neighbours")
+    assert legend_labels(ax) == [LABELS["blocked"], LABELS["unreached"], LABELS["source"]]
+    assert len(star_sizes(ax)) == 2
+    plt.close(ax.figure)
+    # every cell reached on an open map: no grey, no obstacle, so neither is in the legend
+    grid = gridnav.Grid(np.zeros((600, 600), dtype=bool))
+    ax = viz.plot_field(grid, gridnav.distance_field(grid, (0, 0)), sources=[(0, 0)], path=np.array([[0, 0], [1, 1]]))
+    assert legend_labels(ax) == [LABELS["source"], LABELS["path"]]
+    assert min(star_sizes(ax)) >= 11  # visible on a large map
+    plt.close(ax.figure)
+    ax = viz.plot_field(grid, gridnav.distance_field(grid, (0, 0)), legend=False)
+    assert ax.get_legend() is None
+    plt.close(ax.figure)

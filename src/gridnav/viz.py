@@ -60,6 +60,8 @@ LABELS = {
     "path": "path",
     "start": "start",
     "goal": "goal",
+    "source": "source",
+    "unreached": "out of reach",
 }
 
 # File suffix -> the format matplotlib writes (save_figure refuses any other suffix).
@@ -180,8 +182,8 @@ def legend_handles(keys: list[str], colors: dict[str, Any] | None = None) -> lis
     for key in keys:
         if key == "path":
             handles.append(Line2D([], [], color=COLORS["path"], linewidth=1.8, label=LABELS[key]))
-        elif key in ("start", "goal"):
-            handles.append(Line2D([], [], marker="*", color=COLORS[key], markeredgecolor="black", markersize=11,
+        elif key in ("start", "goal", "source"):
+            handles.append(Line2D([], [], marker="*", color=colors[key], markeredgecolor="black", markersize=11,
                                   linestyle="none", label=LABELS[key]))
         else:
             handles.append(Patch(facecolor=colors[key], edgecolor="#606060", linewidth=0.5, label=LABELS[key]))
@@ -523,12 +525,15 @@ def plot_field(
     path: np.ndarray | None = None,
     title: str | None = None,
     cmap: str = "viridis",
+    legend: bool = True,
 ) -> "Axes":
     """Draw a distance field (:func:`gridnav.distance_field`) as a heat map with a colour bar.
 
     Blocked cells are black, free cells out of reach (``inf``) grey; ``sources``
-    (cells, as given to the field) are marked with green stars and ``path``
-    (e.g. :func:`gridnav.descend`) is drawn in red. Returns the Axes.
+    (cells, as given to the field) are marked with green stars, scaled with the
+    map, and ``path`` (e.g. :func:`gridnav.descend`) is drawn in red; a legend
+    below the map says what the colours are (``legend=False`` leaves it out).
+    Returns the Axes.
 
     >>> import matplotlib; matplotlib.use("Agg")
     >>> import numpy as np, gridnav
@@ -554,13 +559,22 @@ def plot_field(
     shown = np.ma.masked_where(~finite, values)
     image = ax.imshow(shown, cmap=cmap, interpolation="nearest")
     ax.figure.colorbar(image, ax=ax, fraction=0.046, pad=0.04, label="cost")
+    keys = ["blocked"] * bool(grid.blocked.any()) + ["unreached"] * bool((~finite & ~grid.blocked).any())
     if sources is not None:
         cells = np.asarray([tuple(c) for c in sources], dtype=np.int64).reshape(-1, 2)
-        ax.plot(cells[:, 1], cells[:, 0], "*", color=COLORS["goal"], markersize=12, markeredgecolor="white")
+        size = _star_size(ax, max(grid.shape))
+        for r, c in cells:
+            _star(ax, c, r, COLORS["goal"], size)
+        keys.append("source")
     if path is not None and len(path):
         ax.plot(path[:, 1], path[:, 0], "-", color=COLORS["path"], linewidth=1.5)
+        keys.append("path")
     ax.set_xticks([])
     ax.set_yticks([])
     if title:
         ax.set_title(title)
+    if legend and keys:  # below the map: the colour bar takes its right side
+        handles = legend_handles(keys, {"unreached": COLORS["map_unknown"], "source": COLORS["goal"]})
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=len(handles), fontsize=8,
+                  frameon=False)
     return ax
