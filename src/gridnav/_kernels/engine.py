@@ -269,15 +269,17 @@ class Workspace:
 def _dispatchers(cls: type) -> list:
     """The numba functions defined in the module of ``cls`` and in this one (none with NUMBA_DISABLE_JIT).
 
-    Those are the functions a kernel class calls from Python; the helpers they
-    inline are compiled into them.
+    Those are the functions a kernel class calls from Python. Helpers declared
+    ``inline="always"`` are left out: they are compiled into their callers, and
+    their own dispatchers stay empty when the callers load from numba's cache.
     """
     import sys
 
     found = []
     for name in {cls.__module__, __name__}:
         for value in vars(sys.modules[name]).values():
-            if hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name:
+            if (hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name
+                    and getattr(value, "targetoptions", {}).get("inline") != "always"):
                 found.append(value)
     return found
 
