@@ -44,23 +44,29 @@ def require_shared_data(*parts: str) -> Path:
     return path
 
 
-def published_tolerance(scenario) -> float:
-    """How far a correct length may lie from a Moving AI scenario's published optimum.
+# The oracle subset that ships with the tests (three Moving AI maps with their scenarios, the Nav2
+# depot map), and the example maps that ship in the package (arena, a maze, the TurtleBot3 world).
+TEST_DATA = ROOT / "tests" / "data"
+EXAMPLES = ROOT / "src" / "gridnav" / "examples"
 
-    An optimal length is ``a + b * sqrt(2)`` for integers ``a`` (straight steps) and ``b``
-    (diagonals), an integer only when ``b = 0``; the files print non-integers with at least 6
-    significant digits, which on these maps never rounds one to an integer. So an optimum
-    printed as an integer is exact, up to the float sum of its steps; any other is as precise as
-    its printed digits (:attr:`gridnav.Scenario.length_tolerance`).
+
+def oracle_path(category: str, *parts: str) -> Path:
+    """An oracle file that is always here, else one of the full shared set (skipping where it is absent).
+
+    ``oracle_path("movingai", "arena.map")``, ``oracle_path("ros", "nav2_depot", "depot.yaml")``: the
+    copy in ``tests/data/<category>/``, else the package's example of the same name (the examples
+    keep the shared data's layout without the category folder), else ``<shared data>/<category>/``.
+    All three hold byte-for-byte copies of the same third-party files.
     """
-    if printed_as_integer(scenario):
-        return 1e-9 * max(1.0, scenario.optimal_length)
-    return scenario.length_tolerance
+    for candidate in (TEST_DATA.joinpath(category, *parts), EXAMPLES.joinpath(*parts)):
+        if candidate.exists():
+            return candidate
+    return require_shared_data(category, *parts)
 
 
-def printed_as_integer(scenario) -> bool:
-    """Whether the scenario file printed the optimal length without decimals (gridnav reads that as +-0.5)."""
-    return scenario.length_tolerance == 0.5 and scenario.optimal_length == int(scenario.optimal_length)
+def ros_map(name: str) -> Path:
+    """``ros_map("nav2_depot/depot.yaml")``: :func:`oracle_path` of a map_server map."""
+    return oracle_path("ros", *name.split("/"))
 
 
 @pytest.fixture

@@ -12,13 +12,13 @@ import numpy as np
 from ..options import OPTIONS
 from ..search.fields import FIELD_DIRECTIONS
 from . import EXIT_OK, cli
-from ._params import CELL, ValueChoice, map_inputs, reserve_outputs
+from ._params import CELL, MAP, ValueChoice, map_inputs, reserve_outputs
 
 OUT_SUFFIXES = (".npy", ".png")
 
 
 @cli.command("field")
-@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="MAP", type=MAP)
 @click.option("--source", "sources", type=CELL, multiple=True, required=True,
               help="A source cell as ROW,COL; repeat for several (the field is the cost to the nearest).")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
@@ -27,19 +27,22 @@ OUT_SUFFIXES = (".npy", ".png")
               help="Cost from each cell to the sources, or from the sources to each cell (they differ on cost maps).")
 @click.option("--max-cost", type=click.FloatRange(min=0), default=None,
               help="Leave cells farther than this out of reach (and stop the search there).")
-@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices()),
+@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices),
               default=OPTIONS["neighborhood"].default, show_default=True, help=OPTIONS["neighborhood"].help)
 @click.option(OPTIONS["corner_cutting"].flag, "corner_cutting",
-              type=ValueChoice(OPTIONS["corner_cutting"].choices()), default=OPTIONS["corner_cutting"].default,
+              type=ValueChoice(OPTIONS["corner_cutting"].choices), default=OPTIONS["corner_cutting"].default,
               show_default=True, help=OPTIONS["corner_cutting"].help)
-@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices()),
+@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices),
               default=OPTIONS["backend"].default, show_default=True, help=OPTIONS["backend"].help)
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image count [default: blocked].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
 def field_command(map_path: Path, sources, out: Path, direction, max_cost, neighborhood, corner_cutting, backend,
                   unknown, as_json) -> int:
-    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out."""
+    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out.
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
+    """
     from ..fields import distance_field
     from ..io import load_map
 
@@ -60,9 +63,9 @@ def field_command(map_path: Path, sources, out: Path, direction, max_cost, neigh
         np.save(buffer, field)
         files["--out"].commit(buffer.getvalue())
     else:
-        from ..viz import plot_field, save_figure
+        from ..viz import _source_name, plot_field, save_figure
 
-        title = f"{direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
+        title = f"{_source_name(grid)}: {direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
         save_figure(plot_field(grid, field, sources=sources, title=title), files["--out"])
     if as_json:
         click.echo(json.dumps(summary))
