@@ -232,3 +232,14 @@ register_algorithm(AlgorithmSpec(
     notes="stops when the best meeting cost is at most the larger of the two open lists' minimum f; "
           "weight is ignored (always 1)",
 ))
+register_algorithm(AlgorithmSpec(
+    "jps", "jump point search: A* over jump points, 8 neighbours without corner cutting, uniform cost "
+           "(optimal with an admissible h; path lengths equal A*'s)",
+    reference="gridnav.search.jps:JumpPointSearch", kernel="gridnav._kernels.jps:JumpPointKernel",
+    neighborhoods=(8,), corner_rules=("never",), cell_costs=False, optimality="weighted",
+))
+register_algorithm(AlgorithmSpec(
+    "jps_plus", "JPS+: jump point search reading jump distances precomputed once per map (the same results as jps)",
+    reference="gridnav.search.jps:JumpPointSearchPlus", kernel="gridnav._kernels.jps:JumpPointPlusKernel",
+    neighborhoods=(8,), corner_rules=("never",), cell_costs=False, optimality="weighted",
+))

@@ -1,0 +1,538 @@
+"""Compiled jump point search (JPS) and JPS+ on a padded grid.
+
+The rules, the search and every count are those of the reference
+(:mod:`gridnav.search.jps`); the jumps are what is compiled differently.
+
+* **JPS: block-based jumps** (Harabor and Grastien, "Improving Jump Point
+  Search", ICAPS 2014). The free cells are packed into bits, one line per row
+  of the padded map in 64-bit words, plus a mirrored copy (for jumps west), a
+  transposed copy (jumps south) and a mirrored transposed copy (jumps north), so
+  every straight jump reads its line left to right. A straight jump reads 64
+  cells of its line and of the two lines beside it at once: a wall is a 0 bit of
+  its own line, a forced neighbour a 1 bit beside the line that follows a 0 bit
+  (``side & ~(side << 1)``), the goal one more bit, and the first of these is
+  found with one count-trailing-zeros instruction. A diagonal jump steps one
+  cell at a time and runs two such straight jumps from each cell. The bit
+  boards are built once per map (``JumpPointKernel.__init__``, so once per
+  :class:`gridnav.Planner`), 4 bits per padded cell.
+* **JPS+: precomputed jumps.** :func:`jump_distances` fills, once per map, a
+  table of 8 signed distances per padded cell (the reference's
+  :func:`gridnav.search.jps.jump_table`, on padded indices): a jump costs one
+  table read, plus at most two more when the goal lies on a diagonal jump's way.
+
+A jump point's successors are found in the contract's direction order, each is
+relaxed as in the reference, and the open list is the binary heap of
+:mod:`gridnav._kernels.heap` with lazy deletion (an entry whose cell is closed
+is skipped), as in the reference, so the pop order is the reference's. The
+search is resumable exactly like :func:`gridnav._kernels.best_first.best_first`
+(``PAUSED``, ``HEAP_FULL``, ``TRACE_FULL``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..geometry import king_length
+from ..grid import Cell, Grid
+from ..neighborhoods import OFFSETS
+from ..options import PlanOptions
+from ..pipeline import Outcome
+from ..result import PlanStatus
+from ._jit import njit, trailing_zeros
+from .engine import _NO_BUDGET, _STATUS, CHUNK_EXPANSIONS, KernelSearch, Workspace
+from .events import NAN, record
+from .heap import heap_rows, pop, push
+from .keys import estimate, key
+from .layout import (
+    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS, I_EXPANDED, I_GEN,
+    I_GOAL, I_HEURISTIC, I_MAX_EXPANSIONS, I_SIZE, I_START, I_STARTED, I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED,
+    NO_PATH, PAUSED, TRACE_FULL,
+)
+
+__all__ = [
+    "jump_point_search", "jump_distances", "bit_boards", "scan", "jump_path",
+    "JumpPointKernel", "JumpPointPlusKernel", "INITIAL_HEAP_ROWS",
+]
+
+INITIAL_HEAP_ROWS = 1024
+# One expansion pushes at most one jump point per direction.
+PUSHES_PER_EXPANSION = 8
+
+# Directions are the rows of OFFSETS: 0-3 straight (N, E, S, W), 4-7 diagonal (NE, SE, SW, NW).
+N, E, S, W = 0, 1, 2, 3
+DR = np.array([dr for dr, _, _ in OFFSETS], dtype=np.int64)
+DC = np.array([dc for _, dc, _ in OFFSETS], dtype=np.int64)
+STEP = np.array([step for _, _, step in OFFSETS], dtype=np.float64)
+# DIRECTION[(dr + 1) * 3 + (dc + 1)] is the index of direction (dr, dc) (-1 for (0, 0)).
+DIRECTION = np.full(9, -1, dtype=np.int64)
+for _k, (_dr, _dc, _) in enumerate(OFFSETS):
+    DIRECTION[(_dr + 1) * 3 + (_dc + 1)] = _k
+ONE = np.uint64(1)
+NO_TABLE = np.zeros((1, 8), dtype=np.int16)
+NO_BOARDS = np.zeros((2, 1, 1), dtype=np.uint64)
+# Bit boards: rows[0] rows west to east, rows[1] mirrored; cols[0] columns north to south, cols[1] mirrored.
+_FORWARD, _MIRRORED = 0, 1
+
+
+# ------------------------------------------------------------------------ bit boards
+def _pack(lines: np.ndarray) -> np.ndarray:
+    """``(L, n)`` bool -> ``(L, words)`` uint64, bit ``j`` of a line = cell ``j``; one spare word of zeros."""
+    count, n = lines.shape
+    words = ((n - 1) >> 6) + 2
+    bits = np.zeros((count, words * 64), dtype=bool)
+    bits[:, :n] = lines
+    packed = np.packbits(bits, axis=1, bitorder="little")  # byte b holds cells 8b .. 8b + 7
+    return np.ascontiguousarray(packed.view("<u8").astype(np.uint64))
+
+
+def bit_boards(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The free cells of the padded map as bits: ``rows`` (2, rows + 2, words) and ``cols`` (2, cols + 2, words).
+
+    ``rows[0][r]`` holds padded row ``r`` west to east and ``rows[1][r]`` east to
+    west; ``cols[0][c]`` holds padded column ``c`` north to south and
+    ``cols[1][c]`` south to north. The ring of the padded map is blocked (0).
+    """
+    rows, cols = blocked.shape
+    free = np.zeros((rows + 2, cols + 2), dtype=bool)
+    free[1:-1, 1:-1] = ~blocked
+    row_boards = np.stack([_pack(free), _pack(free[:, ::-1])])
+    col_boards = np.stack([_pack(free.T), _pack(free.T[:, ::-1])])
+    return row_boards, col_boards
+
+
+@njit(cache=True, inline="always")
+def _window(board, b, line, pos):
+    """64 cells of ``board[b, line]`` from position ``pos``: bit ``j`` = cell ``pos + j``."""
+    word = pos >> 6
+    shift = pos & 63
+    bits = board[b, line, word] >> np.uint64(shift)
+    if shift != 0:
+        bits |= board[b, line, word + 1] << np.uint64(64 - shift)
+    return bits
+
+
+@njit(cache=True)
+def scan(board, b, line, pos, goal_t):
+    """Rule 1 on a bit board: steps from ``pos`` along ``line`` to the jump point, 0 for none.
+
+    Reads 64 cells at a time of the line and of its two neighbour lines: a
+    cell ``j >= 1`` stops the jump when it is blocked (0 is returned: no jump
+    point), when a neighbour-line cell is free and the one before it blocked
+    (a forced neighbour), or when ``j == goal_t`` (the goal; ``goal_t <= 0``
+    when the goal is not ahead on this line).
+    """
+    done = 0
+    while True:
+        here = pos + done
+        mid = _window(board, b, line, here)
+        above = _window(board, b, line - 1, here)
+        below = _window(board, b, line + 1, here)
+        stop = (~mid | (above & ~(above << ONE)) | (below & ~(below << ONE))) & ~ONE
+        ahead = goal_t - done
+        if ahead > 0 and ahead < 64:
+            stop |= ONE << np.uint64(ahead)
+        if stop != 0:
+            j = np.int64(trailing_zeros(stop))
+            if ((mid >> np.uint64(j)) & ONE) == 0:
+                return 0
+            return done + j
+        done += 63  # bit 63 becomes bit 0 of the next window (the cell before the next one)
+
+
+@njit(cache=True, inline="always")
+def _straight(rows, cols, k, r, c, goal_r, goal_c, height, width):
+    """Steps of the straight jump in direction ``k`` from padded ``(r, c)`` to its jump point (0: none)."""
+    if k == E:
+        return scan(rows, _FORWARD, r, c, goal_c - c if goal_r == r else -1)
+    if k == W:
+        return scan(rows, _MIRRORED, r, width - 1 - c, c - goal_c if goal_r == r else -1)
+    if k == S:
+        return scan(cols, _FORWARD, c, r, goal_r - r if goal_c == c else -1)
+    return scan(cols, _MIRRORED, c, height - 1 - r, r - goal_r if goal_c == c else -1)
+
+
+@njit(cache=True, inline="always")
+def _diagonal(moves, rows, cols, k, node, r, c, goal, goal_r, goal_c, height, width, step, dr, dc):
+    """Rule 2: steps of the diagonal jump in direction ``k`` from ``node`` to its jump point (0: none)."""
+    across = E if dc > 0 else W
+    along = S if dr > 0 else N
+    t = 0
+    while ((moves[node] >> k) & 1) != 0:  # target and both side cells free
+        node += step
+        r += dr
+        c += dc
+        t += 1
+        if node == goal:
+            return t
+        if _straight(rows, cols, across, r, c, goal_r, goal_c, height, width) > 0:
+            return t
+        if _straight(rows, cols, along, r, c, goal_r, goal_c, height, width) > 0:
+            return t
+    return 0
+
+
+# ------------------------------------------------------------------------ JPS+ table
+@njit(cache=True)
+def jump_distances(moves, width, out):
+    """Fill ``out`` ((cells, 8)) with JPS+'s jump distances for the padded map whose legal moves are ``moves``.
+
+    ``out[i, k] = t > 0``: a jump from cell ``i`` in direction ``k`` finds a jump
+    point ``t`` steps away when the goal is not on its way; ``t <= 0``: it finds
+    none and can take ``-t`` steps. The rules of
+    :func:`gridnav.search.jps.jump_table`: each cell from the next one along the
+    direction, straight directions first (diagonal jumps read them).
+    """
+    cells = moves.shape[0]
+    height = cells // width
+    out[:, :] = 0
+    for phase in range(2):
+        for k in range(4 * phase, 4 * phase + 4):
+            dr = DR[k]
+            dc = DC[k]
+            step = dr * width + dc
+            for ri in range(1, height - 1):
+                r = height - 1 - ri if dr > 0 else ri
+                for ci in range(1, width - 1):
+                    c = width - 1 - ci if dc > 0 else ci
+                    i = r * width + c
+                    if ((moves[i] >> k) & 1) == 0:
+                        continue  # no legal step: 0
+                    nxt = i + step
+                    if phase == 0:
+                        # A forced neighbour at the next cell: a side free there and blocked here.
+                        stops = False
+                        for s in range(4):
+                            if (s - k) % 2 != 0 and ((moves[nxt] >> s) & 1) != 0 and ((moves[i] >> s) & 1) == 0:
+                                stops = True
+                    else:
+                        across = E if dc > 0 else W
+                        along = S if dr > 0 else N
+                        stops = out[nxt, across] > 0 or out[nxt, along] > 0
+                    if stops:
+                        out[i, k] = 1
+                    else:
+                        after = out[nxt, k]
+                        out[i, k] = after + 1 if after > 0 else after - 1
+
+
+@njit(cache=True, inline="always")
+def _table_jump(table, k, node, r, c, goal, goal_r, goal_c, step, dr, dc, width):
+    """JPS+: steps of the jump in direction ``k`` from ``node`` (0: none), the goal rules of the reference."""
+    t = np.int64(table[node, k])
+    limit = abs(t)
+    if k < 4:
+        if dr == 0:
+            to_goal = (goal_c - c) * dc if goal_r == r else 0
+        else:
+            to_goal = (goal_r - r) * dr if goal_c == c else 0
+        if to_goal > 0 and to_goal <= limit:
+            return to_goal
+        return t if t > 0 else 0
+    # The walk reaches the goal's row after `to_row` steps (a jump along that row may then reach
+    # the goal) and its column after `to_col` steps (a jump down that column may); the earlier first.
+    to_row = (goal_r - r) * dr
+    to_col = (goal_c - c) * dc
+    row_first = to_col <= 0 or (to_row > 0 and to_row <= to_col)
+    for attempt in range(2):
+        by_row = row_first == (attempt == 0)
+        steps = to_row if by_row else to_col
+        if steps <= 0 or steps > limit:
+            continue
+        y = node + steps * step
+        if y == goal:
+            return steps
+        if by_row:
+            to_goal = (goal_c - (c + steps * dc)) * dc
+            reach = abs(np.int64(table[y, E if dc > 0 else W]))
+        else:
+            to_goal = (goal_r - (r + steps * dr)) * dr
+            reach = abs(np.int64(table[y, S if dr > 0 else N]))
+        if to_goal > 0 and to_goal <= reach:
+            return steps
+    return t if t > 0 else 0
+
+
+# ------------------------------------------------------------------------ the search
+@njit(cache=True)
+def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
+                      ev_kind, ev_cell, ev_parent, ev_value, budget):
+    """JPS (``table`` of one row: jumps on the bit boards ``rows``/``cols``) or JPS+ (jumps read from ``table``).
+
+    Resumable like :func:`gridnav._kernels.best_first.best_first`; returns
+    ``FOUND``, ``NO_PATH``, ``LIMIT_REACHED``, ``PAUSED``, ``HEAP_FULL`` or
+    ``TRACE_FULL``.
+    """
+    width = ints[I_WIDTH]
+    height = stamp.shape[0] // width
+    plus = table.shape[0] > 1
+    goal = ints[I_GOAL]
+    goal_r = goal // width
+    goal_c = goal - goal_r * width
+    hcode = ints[I_HEURISTIC]
+    max_exp = ints[I_MAX_EXPANSIONS]
+    tracing = ints[I_TRACE] != 0
+    seen = 2 * ints[I_GEN]
+    closed = seen + 1
+    capacity = heap.shape[0] - 1
+    room = ev_kind.shape[0] - EVENTS_PER_EXPANSION
+    no_pos = stamp[:0]  # lazy deletion: the heap does not follow rows
+    offset = np.empty(8, dtype=np.int64)
+    for k in range(8):
+        offset[k] = DR[k] * width + DC[k]
+
+    expanded = ints[I_EXPANDED]
+    visited = ints[I_VISITED]
+    counter = ints[I_COUNTER]
+    size = ints[I_SIZE]
+    events = ints[I_EVENTS]
+
+    # 1) The start is the first jump point, G = 0.
+    if ints[I_STARTED] == 0:
+        start = ints[I_START]
+        sr = start // width
+        sc = start - sr * width
+        h0 = estimate(hcode, abs(sr - goal_r), abs(sc - goal_c))
+        stamp[start] = seen
+        g[start] = 0.0
+        parent[start] = -1
+        size = push(heap, no_pos, 0, key(h0), key(h0), counter, start)
+        counter += 1
+        visited = 1
+        if tracing:
+            events = record(ev_kind, ev_cell, ev_parent, ev_value, events, EV_OPEN, start, -1, 0.0, h0, h0)
+        ints[I_STARTED] = 1
+
+    status = NO_PATH
+    done = 0
+    while size > 0:
+        if done >= budget:
+            status = PAUSED
+            break
+        if size + PUSHES_PER_EXPANSION + 1 > capacity:
+            status = HEAP_FULL
+            break
+        if tracing and events > room:
+            status = TRACE_FULL
+            break
+        # 2) The lowest F; an entry of a closed jump point is stale.
+        node = pop(heap, no_pos, size)
+        size -= 1
+        if stamp[node] == closed:
+            continue
+        if max_exp >= 0 and expanded >= max_exp:
+            status = LIMIT_REACHED
+            break
+        # 3) Close it; stop at the goal.
+        stamp[node] = closed
+        expanded += 1
+        done += 1
+        if tracing:
+            events = record(ev_kind, ev_cell, ev_parent, ev_value, events, EV_EXPAND, node, parent[node],
+                            NAN, NAN, NAN)
+        if node == goal:
+            status = FOUND
+            break
+        # 4) The directions rule 3 keeps, from the direction the jump point was reached in.
+        r = node // width
+        c = node - r * width
+        p = parent[node]
+        if p < 0:
+            wanted = 255
+        else:
+            pr = p // width
+            pc = p - pr * width
+            dr = 1 if r > pr else (-1 if r < pr else 0)
+            dc = 1 if c > pc else (-1 if c < pc else 0)
+            k = DIRECTION[(dr + 1) * 3 + dc + 1]
+            wanted = 1 << k
+            if dr != 0 and dc != 0:
+                wanted |= (1 << DIRECTION[(dr + 1) * 3 + 1]) | (1 << DIRECTION[3 + dc + 1])
+            else:
+                here = moves[node]
+                before = moves[node - offset[k]]
+                for s in range(4):
+                    if (s - k) % 2 != 0 and ((here >> s) & 1) != 0 and ((before >> s) & 1) == 0:
+                        wanted |= (1 << s) | (1 << DIRECTION[(dr + DR[s] + 1) * 3 + dc + DC[s] + 1])
+        g_node = g[node]
+        for k in range(8):
+            if ((wanted >> k) & 1) == 0:
+                continue
+            dr = DR[k]
+            dc = DC[k]
+            if plus:
+                t = _table_jump(table, k, node, r, c, goal, goal_r, goal_c, offset[k], dr, dc, width)
+            elif k < 4:
+                t = _straight(rows, cols, k, r, c, goal_r, goal_c, height, width)
+            else:
+                t = _diagonal(moves, rows, cols, k, node, r, c, goal, goal_r, goal_c, height, width, offset[k],
+                              dr, dc)
+            if t == 0:
+                continue
+            # Relax the jump point found like an A* neighbour, the jump's length as its step.
+            v = node + t * offset[k]
+            sv = stamp[v]
+            if sv == closed:
+                continue
+            new_g = g_node + t * STEP[k]
+            if sv >= seen and new_g >= g[v]:
+                continue
+            h = estimate(hcode, abs(r + t * dr - goal_r), abs(c + t * dc - goal_c))
+            f = new_g + h
+            g[v] = new_g
+            parent[v] = node
+            if sv < seen:
+                visited += 1
+                stamp[v] = seen
+            size = push(heap, no_pos, size, key(f), key(h), counter, v)
+            counter += 1
+            if tracing:
+                events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
+                                EV_OPEN if sv < seen else EV_UPDATE, v, node, new_g, h, f)
+
+    ints[I_EXPANDED] = expanded
+    ints[I_VISITED] = visited
+    ints[I_COUNTER] = counter
+    ints[I_SIZE] = size
+    ints[I_EVENTS] = events
+    return status
+
+
+@njit(cache=True)
+def jump_path(parent, goal, width):
+    """The cell path and the jump points (unpadded ``(row, col)``) from the parent links, and its diagonal steps."""
+    points = 0
+    cells = 1
+    diagonal = 0
+    node = goal
+    while node >= 0:
+        points += 1
+        p = parent[node]
+        if p >= 0:
+            dr = node // width - p // width
+            dc = node % width - p % width
+            steps = max(abs(dr), abs(dc))
+            cells += steps
+            if dr != 0 and dc != 0:
+                diagonal += steps
+        node = p
+    path = np.empty((cells, 2), dtype=np.int64)
+    jump_points = np.empty((points, 2), dtype=np.int64)
+    node = goal
+    i = cells - 1
+    j = points - 1
+    while node >= 0:
+        r = node // width
+        c = node - r * width
+        jump_points[j, 0] = r - 1
+        jump_points[j, 1] = c - 1
+        j -= 1
+        p = parent[node]
+        if p < 0:
+            path[i, 0] = r - 1
+            path[i, 1] = c - 1
+            break
+        pr = p // width
+        pc = p - pr * width
+        dr = 1 if pr > r else (-1 if pr < r else 0)
+        dc = 1 if pc > c else (-1 if pc < c else 0)
+        while r != pr or c != pc:  # walk back to the parent one king move at a time
+            path[i, 0] = r - 1
+            path[i, 1] = c - 1
+            i -= 1
+            r += dr
+            c += dc
+        node = p
+    return path, jump_points, diagonal
+
+
+# ------------------------------------------------------------------------ drivers
+class JumpPointKernel(KernelSearch):
+    """Compiled JPS with block-based jumps; the bit boards are built once, here, per map and options."""
+
+    def __init__(self, grid: Grid, options: PlanOptions):
+        super().__init__(grid, options)
+        began = time.perf_counter()
+        self.row_bits, self.col_bits, self.table = self._prepare(grid)
+        self.preprocessing_s = time.perf_counter() - began
+        for array in (self.row_bits, self.col_bits, self.table):
+            array.setflags(write=False)
+
+    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        rows, cols = bit_boards(grid.blocked)
+        return rows, cols, NO_TABLE
+
+    @property
+    def preprocessed_bytes(self) -> int:
+        """Bytes of the per-map structures this engine adds to the padded map (bit boards or table)."""
+        return int(sum(a.nbytes for a in (self.row_bits, self.col_bits, self.table) if a.size > 8))
+
+    @property
+    def workspace_bytes(self) -> int:
+        return super().workspace_bytes + self.preprocessed_bytes
+
+    def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
+        return {"heap": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16)))}
+
+    def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
+        m = self.map
+        while True:
+            status = jump_point_search(m.moves, self.row_bits, self.col_bits, self.table, ints, ws.stamp, ws.g, ws.parent,
+                                       ws.arrays["heap"], ws.ev_kind, ws.ev_cell, ws.ev_parent, ws.ev_value, budget)
+            if status == HEAP_FULL:
+                heap = ws.arrays["heap"]
+                grown = heap_rows(2 * (heap.shape[0] - 1))
+                size = ints[I_SIZE]
+                grown[1:size + 1] = heap[1:size + 1]
+                ws.arrays["heap"] = grown
+            elif status == TRACE_FULL:
+                ws.grow_events()
+            else:
+                return status
+
+    def _search(self, ws: Workspace, start: Cell, goal: Cell, trace: bool) -> Outcome:
+        width = self.map.width
+        ints = self.template.copy()
+        ints[I_START] = (start[0] + 1) * width + start[1] + 1
+        goal_index = (goal[0] + 1) * width + goal[1] + 1
+        ints[I_GOAL] = goal_index
+        ints[I_GEN] = ws.next_generation()
+        if trace:
+            ints[I_TRACE] = 1
+            ws.start_events()
+
+        limit = self.options.time_limit_s
+        if limit is None:
+            status = self._step(ws, ints, _NO_BUDGET)
+        else:
+            deadline = time.perf_counter() + limit
+            status = self._step(ws, ints, 0)  # only puts the start in the open list
+            while status == PAUSED:
+                if time.perf_counter() > deadline:
+                    status = LIMIT_REACHED
+                    break
+                status = self._step(ws, ints, CHUNK_EXPANSIONS)
+
+        events = self._events(ws, int(ints[I_EVENTS])) if trace else None
+        expanded = int(ints[I_EXPANDED])
+        visited = int(ints[I_VISITED])
+        if status != FOUND:
+            return Outcome(_STATUS[status], expanded=expanded, visited=visited, trace=events)
+        path, jump_points, diagonal = jump_path(ws.parent, goal_index, width)
+        return Outcome(
+            PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events,
+            length=king_length(len(path) - 1 - diagonal, diagonal), extras={"jump_points": jump_points},
+        )
+
+
+class JumpPointPlusKernel(JumpPointKernel):
+    """Compiled JPS+: the jump distance table is built once, here, per map (``preprocessing_s``)."""
+
+    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        m = self.map
+        dtype = np.int16 if max(grid.shape) + 2 < np.iinfo(np.int16).max else np.int32
+        table = np.empty((m.cells, 8), dtype=dtype)
+        jump_distances(m.moves, m.width, table)
+        return NO_BOARDS, NO_BOARDS, table
+
