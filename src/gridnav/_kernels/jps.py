@@ -36,7 +36,7 @@ import numpy as np
 
 from ..geometry import king_length
 from ..grid import Cell, Grid
-from ..neighborhoods import OFFSETS
+from ..neighborhoods import OFFSETS, SQRT2
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
@@ -46,7 +46,7 @@ from .events import NAN, record
 from .heap import heap_rows, pop, push
 from .keys import estimate, key
 from .layout import (
-    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS, I_EXPANDED, I_GEN,
+    EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS, I_EXPANDED, I_GEN,
     I_GOAL, I_HEURISTIC, I_MAX_EXPANSIONS, I_SIZE, I_START, I_STARTED, I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED,
     NO_PATH, PAUSED, TRACE_FULL,
 )
@@ -57,8 +57,6 @@ __all__ = [
 ]
 
 INITIAL_HEAP_ROWS = 1024
-# One expansion pushes at most one jump point per direction.
-PUSHES_PER_EXPANSION = 8
 
 # Directions are the rows of OFFSETS: 0-3 straight (N, E, S, W), 4-7 diagonal (NE, SE, SW, NW).
 N, E, S, W = 0, 1, 2, 3
@@ -70,6 +68,7 @@ DIRECTION = np.full(9, -1, dtype=np.int64)
 for _k, (_dr, _dc, _) in enumerate(OFFSETS):
     DIRECTION[(_dr + 1) * 3 + (_dc + 1)] = _k
 ONE = np.uint64(1)
+SIXTY_THREE = np.uint64(63)
 NO_TABLE = np.zeros((1, 8), dtype=np.int16)
 NO_BOARDS = np.zeros((2, 1, 1), dtype=np.uint64)
 # Bit boards: rows[0] rows west to east, rows[1] mirrored; cols[0] columns north to south, cols[1] mirrored.
@@ -106,11 +105,10 @@ def bit_boards(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _window(board, b, line, pos):
     """64 cells of ``board[b, line]`` from position ``pos``: bit ``j`` = cell ``pos + j``."""
     word = pos >> 6
-    shift = pos & 63
-    bits = board[b, line, word] >> np.uint64(shift)
-    if shift != 0:
-        bits |= board[b, line, word + 1] << np.uint64(64 - shift)
-    return bits
+    shift = np.uint64(pos & 63)
+    # The high word moves up by 64 - shift in two shifts, so shift = 0 needs no branch (a shift by 64
+    # is undefined); the branch version ran about 30 times slower in numba.
+    return (board[b, line, word] >> shift) | ((board[b, line, word + 1] << ONE) << (SIXTY_THREE - shift))
 
 
 @njit(cache=True)
@@ -151,26 +149,6 @@ def _straight(rows, cols, k, r, c, goal_r, goal_c, height, width):
     if k == S:
         return scan(cols, _FORWARD, c, r, goal_r - r if goal_c == c else -1)
     return scan(cols, _MIRRORED, c, height - 1 - r, r - goal_r if goal_c == c else -1)
-
-
-@njit(cache=True, inline="always")
-def _diagonal(moves, rows, cols, k, node, r, c, goal, goal_r, goal_c, height, width, step, dr, dc):
-    """Rule 2: steps of the diagonal jump in direction ``k`` from ``node`` to its jump point (0: none)."""
-    across = E if dc > 0 else W
-    along = S if dr > 0 else N
-    t = 0
-    while ((moves[node] >> k) & 1) != 0:  # target and both side cells free
-        node += step
-        r += dr
-        c += dc
-        t += 1
-        if node == goal:
-            return t
-        if _straight(rows, cols, across, r, c, goal_r, goal_c, height, width) > 0:
-            return t
-        if _straight(rows, cols, along, r, c, goal_r, goal_c, height, width) > 0:
-            return t
-    return 0
 
 
 # ------------------------------------------------------------------------ JPS+ table
@@ -218,40 +196,44 @@ def jump_distances(moves, width, out):
 
 
 @njit(cache=True, inline="always")
-def _table_jump(table, k, node, r, c, goal, goal_r, goal_c, step, dr, dc, width):
-    """JPS+: steps of the jump in direction ``k`` from ``node`` (0: none), the goal rules of the reference."""
-    t = np.int64(table[node, k])
-    limit = abs(t)
-    if k < 4:
-        if dr == 0:
-            to_goal = (goal_c - c) * dc if goal_r == r else 0
-        else:
-            to_goal = (goal_r - r) * dr if goal_c == c else 0
-        if to_goal > 0 and to_goal <= limit:
-            return to_goal
-        return t if t > 0 else 0
-    # The walk reaches the goal's row after `to_row` steps (a jump along that row may then reach
-    # the goal) and its column after `to_col` steps (a jump down that column may); the earlier first.
-    to_row = (goal_r - r) * dr
-    to_col = (goal_c - c) * dc
-    row_first = to_col <= 0 or (to_row > 0 and to_row <= to_col)
-    for attempt in range(2):
-        by_row = row_first == (attempt == 0)
-        steps = to_row if by_row else to_col
-        if steps <= 0 or steps > limit:
-            continue
-        y = node + steps * step
-        if y == goal:
-            return steps
-        if by_row:
-            to_goal = (goal_c - (c + steps * dc)) * dc
-            reach = abs(np.int64(table[y, E if dc > 0 else W]))
-        else:
-            to_goal = (goal_r - (r + steps * dr)) * dr
-            reach = abs(np.int64(table[y, S if dr > 0 else N]))
-        if to_goal > 0 and to_goal <= reach:
-            return steps
+def _table_straight(table, i, k, r, c, goal_r, goal_c):
+    """JPS+: steps of the straight jump in direction ``k`` from padded cell ``i = (r, c)`` (0: none).
+
+    The goal, ``a`` steps ahead on the ray, is the jump point when ``a <= |t|``.
+    """
+    t = np.int64(table[i, k])
+    if DR[k] == 0:
+        ahead = (goal_c - c) * DC[k] if goal_r == r else 0
+    else:
+        ahead = (goal_r - r) * DR[k] if goal_c == c else 0
+    if ahead > 0 and ahead <= abs(t):
+        return ahead
     return t if t > 0 else 0
+
+
+@njit(cache=True, inline="always")
+def _relax(v, vr, vc, diagonal, straight, node, g_node, goal_r, goal_c, hcode, seen, closed, stamp, g, parent,
+           heap, no_pos, size, counter, visited, tracing, ev_kind, ev_cell, ev_parent, ev_value, events):
+    """Relax jump point ``v = (vr, vc)`` found ``diagonal`` + ``straight`` steps from ``node``, as an A* neighbour."""
+    sv = stamp[v]
+    if sv == closed:
+        return size, counter, visited, events
+    new_g = g_node + (straight + diagonal * SQRT2)  # geometry.king_length
+    if sv >= seen and new_g >= g[v]:
+        return size, counter, visited, events
+    h = estimate(hcode, abs(vr - goal_r), abs(vc - goal_c))
+    f = new_g + h
+    g[v] = new_g
+    parent[v] = node
+    if sv < seen:
+        visited += 1
+        stamp[v] = seen
+    size = push(heap, no_pos, size, key(f), key(h), counter, v)
+    counter += 1
+    if tracing:
+        events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
+                        EV_OPEN if sv < seen else EV_UPDATE, v, node, new_g, h, f)
+    return size, counter, visited, events
 
 
 # ------------------------------------------------------------------------ the search
@@ -275,8 +257,9 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
     tracing = ints[I_TRACE] != 0
     seen = 2 * ints[I_GEN]
     closed = seen + 1
+    most = pushes_per_expansion(height, width)
     capacity = heap.shape[0] - 1
-    room = ev_kind.shape[0] - EVENTS_PER_EXPANSION
+    room = ev_kind.shape[0] - 1 - most
     no_pos = stamp[:0]  # lazy deletion: the heap does not follow rows
     offset = np.empty(8, dtype=np.int64)
     for k in range(8):
@@ -310,7 +293,7 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
         if done >= budget:
             status = PAUSED
             break
-        if size + PUSHES_PER_EXPANSION + 1 > capacity:
+        if size + most + 1 > capacity:
             status = HEAP_FULL
             break
         if tracing and events > room:
@@ -334,7 +317,7 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
         if node == goal:
             status = FOUND
             break
-        # 4) The directions rule 3 keeps, from the direction the jump point was reached in.
+        # 4) The directions rule 3 keeps, from the direction of the last move into the jump point.
         r = node // width
         c = node - r * width
         p = parent[node]
@@ -342,9 +325,15 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
             wanted = 255
         else:
             pr = p // width
-            pc = p - pr * width
-            dr = 1 if r > pr else (-1 if r < pr else 0)
-            dc = 1 if c > pc else (-1 if c < pc else 0)
+            dr = r - pr
+            dc = c - (p - pr * width)
+            if dr != 0 and dc != 0 and abs(dr) != abs(dc):  # diagonal, then straight along the longer side
+                if abs(dr) > abs(dc):
+                    dc = 0
+                else:
+                    dr = 0
+            dr = 1 if dr > 0 else (-1 if dr < 0 else 0)
+            dc = 1 if dc > 0 else (-1 if dc < 0 else 0)
             k = DIRECTION[(dr + 1) * 3 + dc + 1]
             wanted = 1 << k
             if dr != 0 and dc != 0:
@@ -361,35 +350,64 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
                 continue
             dr = DR[k]
             dc = DC[k]
-            if plus:
-                t = _table_jump(table, k, node, r, c, goal, goal_r, goal_c, offset[k], dr, dc, width)
-            elif k < 4:
-                t = _straight(rows, cols, k, r, c, goal_r, goal_c, height, width)
-            else:
-                t = _diagonal(moves, rows, cols, k, node, r, c, goal, goal_r, goal_c, height, width, offset[k],
-                              dr, dc)
-            if t == 0:
+            if k < 4:  # rule 1
+                if plus:
+                    t = _table_straight(table, node, k, r, c, goal_r, goal_c)
+                else:
+                    t = _straight(rows, cols, k, r, c, goal_r, goal_c, height, width)
+                if t > 0:
+                    size, counter, visited, events = _relax(
+                        node + t * offset[k], r + t * dr, c + t * dc, 0, t, node, g_node, goal_r, goal_c, hcode,
+                        seen, closed, stamp, g, parent, heap, no_pos, size, counter, visited, tracing,
+                        ev_kind, ev_cell, ev_parent, ev_value, events)
                 continue
-            # Relax the jump point found like an A* neighbour, the jump's length as its step.
-            v = node + t * offset[k]
-            sv = stamp[v]
-            if sv == closed:
-                continue
-            new_g = g_node + t * STEP[k]
-            if sv >= seen and new_g >= g[v]:
-                continue
-            h = estimate(hcode, abs(r + t * dr - goal_r), abs(c + t * dc - goal_c))
-            f = new_g + h
-            g[v] = new_g
-            parent[v] = node
-            if sv < seen:
-                visited += 1
-                stamp[v] = seen
-            size = push(heap, no_pos, size, key(f), key(h), counter, v)
-            counter += 1
-            if tracing:
-                events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
-                                EV_OPEN if sv < seen else EV_UPDATE, v, node, new_g, h, f)
+            # Rule 2: walk the diagonal; at each cell that stops it, the column jump, then the row jump.
+            along = S if dr > 0 else N
+            across = E if dc > 0 else W
+            # JPS+: the steps after which the walk meets the goal's row or column (<= 0: never), earlier first.
+            meet_1 = (goal_r - r) * dr
+            meet_2 = (goal_c - c) * dc
+            if meet_1 <= 0 or (0 < meet_2 < meet_1):
+                meet_1, meet_2 = meet_2, meet_1
+            y = node
+            walked = 0
+            while True:
+                # The next cell on the walk where a straight jump may find something, `walked` steps out.
+                if plus:
+                    t = np.int64(table[y, k])
+                    reach = walked + abs(t)
+                    stop = walked + t if t > 0 else reach + 1
+                    if meet_1 > walked and meet_1 <= reach and meet_1 < stop:
+                        stop = meet_1
+                    elif meet_2 > walked and meet_2 <= reach and meet_2 < stop:
+                        stop = meet_2
+                    if stop > reach:
+                        break
+                    y += (stop - walked) * offset[k]
+                    walked = stop
+                else:
+                    if ((moves[y] >> k) & 1) == 0:
+                        break
+                    y += offset[k]
+                    walked += 1
+                yr = r + walked * dr
+                yc = c + walked * dc
+                if y == goal:
+                    size, counter, visited, events = _relax(
+                        y, yr, yc, walked, 0, node, g_node, goal_r, goal_c, hcode, seen, closed, stamp, g, parent,
+                        heap, no_pos, size, counter, visited, tracing, ev_kind, ev_cell, ev_parent, ev_value, events)
+                    break
+                for turn in range(2):
+                    sk = along if turn == 0 else across
+                    if plus:
+                        u = _table_straight(table, y, sk, yr, yc, goal_r, goal_c)
+                    else:
+                        u = _straight(rows, cols, sk, yr, yc, goal_r, goal_c, height, width)
+                    if u > 0:
+                        size, counter, visited, events = _relax(
+                            y + u * offset[sk], yr + u * DR[sk], yc + u * DC[sk], walked, u, node, g_node, goal_r,
+                            goal_c, hcode, seen, closed, stamp, g, parent, heap, no_pos, size, counter, visited,
+                            tracing, ev_kind, ev_cell, ev_parent, ev_value, events)
 
     ints[I_EXPANDED] = expanded
     ints[I_VISITED] = visited
@@ -399,9 +417,18 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
     return status
 
 
+@njit(cache=True, inline="always")
+def pushes_per_expansion(height, width):
+    """Most jump points one expansion can find: one per straight jump, two per diagonal cell walked, the goal."""
+    return 4 + 4 * (2 * min(height, width) + 1)
+
+
 @njit(cache=True)
 def jump_path(parent, goal, width):
-    """The cell path and the jump points (unpadded ``(row, col)``) from the parent links, and its diagonal steps."""
+    """The cell path and the jump points (unpadded ``(row, col)``) from the parent links, and its diagonal steps.
+
+    Each pair of jump points is joined by its run of king moves: diagonal first, then straight.
+    """
     points = 0
     cells = 1
     diagonal = 0
@@ -410,19 +437,17 @@ def jump_path(parent, goal, width):
         points += 1
         p = parent[node]
         if p >= 0:
-            dr = node // width - p // width
-            dc = node % width - p % width
-            steps = max(abs(dr), abs(dc))
-            cells += steps
-            if dr != 0 and dc != 0:
-                diagonal += steps
+            dr = abs(node // width - p // width)
+            dc = abs(node % width - p % width)
+            cells += max(dr, dc)
+            diagonal += min(dr, dc)
         node = p
     path = np.empty((cells, 2), dtype=np.int64)
     jump_points = np.empty((points, 2), dtype=np.int64)
     node = goal
     i = cells - 1
     j = points - 1
-    while node >= 0:
+    while True:
         r = node // width
         c = node - r * width
         jump_points[j, 0] = r - 1
@@ -435,14 +460,19 @@ def jump_path(parent, goal, width):
             break
         pr = p // width
         pc = p - pr * width
-        dr = 1 if pr > r else (-1 if pr < r else 0)
-        dc = 1 if pc > c else (-1 if pc < c else 0)
-        while r != pr or c != pc:  # walk back to the parent one king move at a time
+        while r != pr or c != pc:  # back to the parent: the straight part first, then the diagonal
             path[i, 0] = r - 1
             path[i, 1] = c - 1
             i -= 1
-            r += dr
-            c += dc
+            left_r = abs(r - pr)
+            left_c = abs(c - pc)
+            if left_r > left_c:
+                r += 1 if pr > r else -1
+            elif left_c > left_r:
+                c += 1 if pc > c else -1
+            else:
+                r += 1 if pr > r else -1
+                c += 1 if pc > c else -1
         node = p
     return path, jump_points, diagonal
 
@@ -466,14 +496,15 @@ class JumpPointKernel(KernelSearch):
     @property
     def preprocessed_bytes(self) -> int:
         """Bytes of the per-map structures this engine adds to the padded map (bit boards or table)."""
-        return int(sum(a.nbytes for a in (self.row_bits, self.col_bits, self.table) if a.size > 8))
+        return int(sum(a.nbytes for a in (self.row_bits, self.col_bits, self.table) if a is not NO_TABLE and a is not NO_BOARDS))
 
     @property
     def workspace_bytes(self) -> int:
         return super().workspace_bytes + self.preprocessed_bytes
 
     def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
-        return {"heap": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16)))}
+        most = pushes_per_expansion(self.grid.rows + 2, self.grid.cols + 2)
+        return {"heap": heap_rows(max(min(INITIAL_HEAP_ROWS, cells), 2 * most))}
 
     def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
         m = self.map

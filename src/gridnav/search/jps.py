@@ -1,52 +1,63 @@
 """Jump point search (JPS) and JPS+: the reference implementation.
 
-Jump point search (Harabor and Grastien, AAAI 2011; the rules without corner
-cutting of "Improving Jump Point Search", ICAPS 2014) is A* on a uniform-cost
-8-neighbour grid that does not put every neighbour of an expanded cell on the
-open list. From a *jump point* it walks straight or diagonally ("jumps") in a
-few directions and puts on the open list only the next cell where the walk must
-branch: the goal, a cell with a *forced neighbour*, or a diagonal cell from
-which a straight walk reaches one. The cells in between are the symmetric
-detours A* would expand one by one; every optimal length survives the pruning.
+Jump point search (Harabor and Grastien, AAAI 2011, with the rules without
+corner cutting and the pruning of intermediate jump points of "Improving Jump
+Point Search", ICAPS 2014) is A* on a uniform-cost 8-neighbour grid that does
+not put every neighbour of an expanded cell on the open list. From a *jump
+point* it walks straight or diagonally ("jumps") and puts on the open list only
+the cells where an optimal path may have to turn: the goal, and cells with a
+*forced neighbour*. The cells in between are the symmetric detours A* would
+expand one by one; every optimal length survives the pruning.
 
 The rules, for diagonal moves that need both side cells free
-(``corner_cutting="never"``, the Moving AI rule), with ``d`` the direction of
-the jump and ``s`` each of the two directions at right angles to a straight
-``d``:
+(``corner_cutting="never"``, the Moving AI rule), with ``d`` the direction of a
+jump and ``s`` each of the two directions at right angles to a straight ``d``:
 
 1. A straight jump from ``x`` visits ``x + d, x + 2d, ...`` and stops at the
    first cell ``y`` that is blocked (no jump point), the goal, or has a forced
    neighbour: for some ``s``, ``y + s`` is free and ``y - d + s`` is blocked (the
    cell beside ``y`` cannot be reached past the obstacle except through ``y``).
-2. A diagonal jump ``d = (dr, dc)`` takes legal diagonal steps and stops at the
-   first cell ``y`` that is the goal or from which a straight jump in ``(dr, 0)``
-   or in ``(0, dc)`` finds a jump point; it ends with none when the next step is
-   illegal (its target or a side cell blocked).
-3. The directions searched from a jump point ``x`` depend on how it was
-   reached: from the start, all eight; reached diagonally in ``(dr, dc)``:
-   ``(dr, 0)``, ``(0, dc)`` and ``(dr, dc)`` (without corner cutting a diagonal
-   move has no forced neighbours); reached straight in ``d``: ``d``, plus ``s``
-   and ``d + s`` for each side ``s`` that has a forced neighbour at ``x``. They
-   are searched in the contract's neighbour order N, E, S, W, NE, SE, SW, NW.
+   That ``y`` is the jump point found.
+2. A diagonal jump ``d = (dr, dc)`` takes legal diagonal steps (target and both
+   side cells free) to ``y1, y2, ...`` until the next step is illegal. At each
+   ``y``: if ``y`` is the goal, the goal is found and the jump ends; otherwise
+   the straight jump from ``y`` along the column, ``(dr, 0)``, then the one
+   along the row, ``(0, dc)``, are run, and each jump point they find is found
+   by the diagonal jump too (reached from ``x`` diagonally to ``y``, then
+   straight), and the walk goes on. ``y`` itself is not a jump point: its
+   successors would be those two straight jumps and the rest of the walk, so
+   expanding it would only repeat them (the 2014 paper's pruning of
+   intermediate jump points).
+3. The directions searched from a jump point ``x`` depend on the direction it
+   was reached in, the direction of the last run of moves from its parent ``p``
+   (the run is diagonal first, then straight): from the start, all eight;
+   reached diagonally in ``(dr, dc)``: ``(dr, 0)``, ``(0, dc)`` and ``(dr, dc)``
+   (without corner cutting a diagonal move has no forced neighbours); reached
+   straight in ``d``: ``d``, plus ``s`` and ``d + s`` for each side ``s`` with a
+   forced neighbour at ``x``. They are searched in the contract's neighbour
+   order N, E, S, W, NE, SE, SW, NW.
 
-The search around the jumps is gridnav's A*: ``f = g + h``, a jump point's
-``g`` is its parent's plus the jump's length (``k`` straight steps cost
-``k * 1.0``, ``k`` diagonal steps ``k * sqrt2``), the open list pops the lowest
-f, then the lowest h, then the first inserted (:mod:`gridnav.tiebreak`), a
-closed jump point is never reopened, and a jump point keeps a new parent only
-for a strictly smaller g. ``expanded`` counts jump points closed, ``visited``
-jump points that entered the open list. The path is the jump points joined by
-their straight and diagonal runs of king moves, so it is a cell path like A*'s
-(of the same, optimal, length; among several optimal paths it may take
-another); ``Outcome.extras["jump_points"]`` holds the jump points on it.
+The search around the jumps is gridnav's A*: ``f = g + h``; a jump point found
+``t`` diagonal and ``u`` straight steps away gets ``g = g(x) + (u + t * sqrt2)``
+(:func:`gridnav.geometry.king_length`); the open list pops the lowest f, then
+the lowest h, then the first inserted (:mod:`gridnav.tiebreak`); a closed jump
+point is never reopened, and one on the open list takes a new parent only for
+a strictly smaller g. ``expanded`` counts jump points closed (the start and the
+goal included), ``visited`` the distinct jump points that entered the open
+list. The path joins the jump points by their runs of king moves (diagonal
+first, then straight), so it is a cell path like A*'s, legal under the corner
+rule, of the same (optimal) length; among several optimal paths it may take
+another. ``Outcome.extras["jump_points"]`` holds the jump points on it, start
+to goal.
 
 :class:`JumpPointSearchPlus` (JPS+, Harabor and Grastien 2014; Rabin 2015)
-answers every jump from a table built once per map: for each cell and
-direction, the distance to the jump point the jump finds when the goal is not
-on its way, or minus the distance it can walk before a wall. The goal is
-handled at query time by rules that reproduce exactly what the online jump
-does, so JPS+ expands the same jump points in the same order and returns the
-same path, counts and trace as :class:`JumpPointSearch`.
+answers every jump from a table built once per map (:func:`jump_table`): for
+each cell and direction, the distance to the next cell where the jump would
+stop if the goal were elsewhere (a jump point for a straight jump, a cell whose
+straight jumps find one for a diagonal jump), or minus the distance it can walk
+before a wall. The goal is handled at query time by rules that reproduce the
+online jumps exactly, so JPS+ finds the same jump points in the same order and
+returns the same path, counts and trace as :class:`JumpPointSearch`.
 
 >>> import numpy as np
 >>> from gridnav import Grid, plan
@@ -55,9 +66,9 @@ same path, counts and trace as :class:`JumpPointSearch`.
 >>> jps = plan(Grid(blocked), (3, 0), (3, 8), algorithm="jps", backend="python")
 >>> astar = plan(Grid(blocked), (3, 0), (3, 8), backend="python")
 >>> jps.length == astar.length, jps.expanded, astar.expanded
-(True, 4, 29)
+(True, 4, 24)
 >>> jps.extras["jump_points"].tolist()
-[[3, 0], [1, 2], [0, 3], [3, 6], [3, 8]]
+[[3, 0], [0, 3], [0, 5], [3, 8]]
 """
 
 from __future__ import annotations
@@ -65,9 +76,11 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
+from collections.abc import Iterator
 
 import numpy as np
 
+from ..geometry import king_length
 from ..grid import Cell, Grid
 from ..heuristics import HEURISTICS
 from ..neighborhoods import OFFSETS
@@ -77,11 +90,10 @@ from ..result import PlanStatus
 from ..tiebreak import priority_key
 from ._common import TraceRecorder, reconstruct
 
-__all__ = ["JumpPointSearch", "JumpPointSearchPlus", "successor_directions", "fill_path", "jump_table"]
+__all__ = ["JumpPointSearch", "JumpPointSearchPlus", "arrival", "successor_directions", "run_cells", "fill_path", "jump_table"]
 
 # Direction k is OFFSETS[k]: N, E, S, W (straight), NE, SE, SW, NW (diagonal).
 DIRECTIONS: tuple[tuple[int, int], ...] = tuple((dr, dc) for dr, dc, _ in OFFSETS)
-STEPS: tuple[float, ...] = tuple(step for _, _, step in OFFSETS)
 INDEX: dict[tuple[int, int], int] = {d: k for k, d in enumerate(DIRECTIONS)}
 ALL_DIRECTIONS = tuple(range(8))
 
@@ -119,11 +131,22 @@ def sides(dr: int, dc: int) -> tuple[tuple[int, int], tuple[int, int]]:
     return (dc, dr), (-dc, -dr)
 
 
+def arrival(node: Cell, parent: Cell) -> tuple[int, int]:
+    """The direction of the last move of the run from ``parent`` to ``node`` (diagonal first, then straight)."""
+    dr, dc = node[0] - parent[0], node[1] - parent[1]
+    if dr and dc and abs(dr) != abs(dc):  # diagonal, then straight along the longer side
+        if abs(dr) > abs(dc):
+            dc = 0
+        else:
+            dr = 0
+    return _sign(dr), _sign(dc)
+
+
 def successor_directions(free: _FreeMap, node: Cell, parent: Cell | None) -> list[int]:
     """The directions searched from jump point ``node`` reached from ``parent`` (rule 3), in contract order."""
     if parent is None:
         return list(ALL_DIRECTIONS)
-    dr, dc = _sign(node[0] - parent[0]), _sign(node[1] - parent[1])
+    dr, dc = arrival(node, parent)
     if dr and dc:
         wanted = {INDEX[(dr, 0)], INDEX[(0, dc)], INDEX[(dr, dc)]}
     else:
@@ -134,17 +157,28 @@ def successor_directions(free: _FreeMap, node: Cell, parent: Cell | None) -> lis
     return sorted(wanted)
 
 
-def fill_path(jump_points: np.ndarray) -> np.ndarray:
-    """The cell path through ``jump_points``, each run between two of them walked one king move at a time.
+def run_cells(a: Cell, b: Cell) -> list[Cell]:
+    """The cells after ``a`` up to ``b`` on the run of king moves between two jump points: diagonal, then straight."""
+    (r, c), (r1, c1) = a, b
+    dr, dc = _sign(r1 - r), _sign(c1 - c)
+    diagonal = min(abs(r1 - r), abs(c1 - c))
+    cells = []
+    for _ in range(diagonal):
+        r, c = r + dr, c + dc
+        cells.append((r, c))
+    dr, dc = (dr, 0) if r != r1 else (0, dc)
+    while (r, c) != (r1, c1):
+        r, c = r + dr, c + dc
+        cells.append((r, c))
+    return cells
 
-    Consecutive jump points lie on one row, column or diagonal (every jump is
-    straight or diagonal), so the run between them is unique.
-    """
-    cells = [tuple(jump_points[0])]
-    for (r0, c0), (r1, c1) in zip(jump_points[:-1].tolist(), jump_points[1:].tolist()):
-        dr, dc = _sign(r1 - r0), _sign(c1 - c0)
-        k = max(abs(r1 - r0), abs(c1 - c0))
-        cells.extend((r0 + i * dr, c0 + i * dc) for i in range(1, k + 1))
+
+def fill_path(jump_points: np.ndarray) -> np.ndarray:
+    """The cell path through ``jump_points``, each pair joined by its run of king moves (:func:`run_cells`)."""
+    points = [tuple(p) for p in jump_points.tolist()]
+    cells = points[:1]
+    for a, b in zip(points[:-1], points[1:]):
+        cells.extend(run_cells(a, b))
     return np.array(cells, dtype=np.int64).reshape(-1, 2)
 
 
@@ -174,20 +208,28 @@ class JumpPointSearch:
             if (r, c) == goal or forced(free, r, c, dr, dc, s1r, s1c) or forced(free, r, c, dr, dc, s2r, s2c):
                 return (r, c)
 
-    def jump_diagonal(self, r: int, c: int, dr: int, dc: int, goal: Cell) -> Cell | None:
-        """Rule 2: the jump point a diagonal jump from ``(r, c)`` finds, or None when a step is illegal."""
+    def jump_diagonal(self, r: int, c: int, dr: int, dc: int, goal: Cell) -> Iterator[tuple[Cell, int, int]]:
+        """Rule 2: each ``(jump point, diagonal steps, straight steps)`` a diagonal jump from ``(r, c)`` finds, in order."""
+        t = 0
         while self.free.diagonal_step(r, c, dr, dc):
-            r, c = r + dr, c + dc
-            if (r, c) == goal or self.jump_straight(r, c, dr, 0, goal) or self.jump_straight(r, c, 0, dc, goal):
-                return (r, c)
-        return None
+            r, c, t = r + dr, c + dc, t + 1
+            if (r, c) == goal:
+                yield goal, t, 0
+                return
+            for sdr, sdc in ((dr, 0), (0, dc)):  # the column, then the row
+                found = self.jump_straight(r, c, sdr, sdc, goal)
+                if found is not None:
+                    yield found, t, abs(found[0] - r) + abs(found[1] - c)
 
-    def jump(self, node: Cell, k: int, goal: Cell) -> Cell | None:
-        """The jump point found from ``node`` in direction ``k``, or None."""
+    def jumps(self, node: Cell, k: int, goal: Cell) -> Iterator[tuple[Cell, int, int]]:
+        """Each ``(jump point, diagonal steps, straight steps)`` found from ``node`` in direction ``k``, in order."""
         dr, dc = DIRECTIONS[k]
         if dr and dc:
-            return self.jump_diagonal(node[0], node[1], dr, dc, goal)
-        return self.jump_straight(node[0], node[1], dr, dc, goal)
+            yield from self.jump_diagonal(node[0], node[1], dr, dc, goal)
+            return
+        found = self.jump_straight(node[0], node[1], dr, dc, goal)
+        if found is not None:
+            yield found, 0, abs(found[0] - node[0]) + abs(found[1] - node[1])
 
     # ----------------------------------------------------------------- search
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
@@ -242,125 +284,113 @@ class JumpPointSearch:
                 return outcome(PlanStatus.FOUND)
 
             # 4) Jump in each direction the pruning rules keep; every jump point
-            #    found is relaxed like an A* neighbour, the jump's length as its step.
+            #    found is relaxed like an A* neighbour, the run's length as its step.
             for k in successor_directions(self.free, node, parent[node]):
-                found = self.jump(node, k, goal)
-                if found is None or found in closed:
-                    continue
-                r, c = found
-                steps = max(abs(r - node[0]), abs(c - node[1]))
-                new_g = g[node] + steps * STEPS[k]
-                known = found in g
-                if known and new_g >= g[found]:
-                    continue
-                g[found] = new_g
-                parent[found] = node
-                h = h_of(r, c)
-                f = new_g + h
-                heapq.heappush(open_list, (priority_key(f), priority_key(h), next(insertion), found))
-                if recorder:
-                    recorder.reach(found, node, new_g, h, f, improved=known)
+                for found, diagonal, straight in self.jumps(node, k, goal):
+                    if found in closed:
+                        continue
+                    new_g = g[node] + king_length(straight, diagonal)
+                    known = found in g
+                    if known and new_g >= g[found]:
+                        continue
+                    g[found] = new_g
+                    parent[found] = node
+                    h = h_of(*found)
+                    f = new_g + h
+                    heapq.heappush(open_list, (priority_key(f), priority_key(h), next(insertion), found))
+                    if recorder:
+                        recorder.reach(found, node, new_g, h, f, improved=known)
 
         # 5) The open list ran dry before the goal was closed: no path exists.
         return outcome(PlanStatus.NO_PATH)
 
 
 def jump_table(blocked: np.ndarray) -> np.ndarray:
-    """JPS+'s table: ``(rows, cols, 8)`` int, per cell and direction, what a jump finds when the goal is elsewhere.
+    """JPS+'s table: ``(rows, cols, 8)`` int, per cell and direction, where a jump stops when the goal is elsewhere.
 
-    ``t > 0``: the jump finds a jump point ``t`` steps away; ``t <= 0``: it
-    finds none, and can take ``-t`` steps before the wall. Blocked cells hold 0.
-    Built by one sweep per direction, each cell from the next one along the
-    direction (``table[x] = table[x + d]`` extended by one step), so the sweep
-    runs against the direction.
+    ``t > 0``: a straight jump finds a jump point ``t`` steps away; a diagonal
+    jump reaches, ``t`` steps away, a cell whose straight jumps (column and row)
+    find one. ``t <= 0``: it stops nowhere and can take ``-t`` steps before the
+    wall. Blocked cells hold 0. Built by one sweep per direction, each cell from
+    the next one along the direction (``table[x]`` is ``table[x + d]`` one step
+    longer, or 1 where ``x + d`` stops the jump), so the sweep runs against the
+    direction; straight directions first, since diagonal ones read them.
     """
     free = _FreeMap(blocked)
     rows, cols = blocked.shape
     table = np.zeros((rows, cols, 8), dtype=np.int64)
-    order = sorted(range(8), key=lambda k: bool(DIRECTIONS[k][0] and DIRECTIONS[k][1]))  # straight first
-    for k in order:
+    for k in ALL_DIRECTIONS:  # N, E, S, W come before the diagonals
         dr, dc = DIRECTIONS[k]
         diagonal = bool(dr and dc)
-        row_order = range(rows - 1, -1, -1) if dr > 0 else range(rows)
-        col_order = range(cols - 1, -1, -1) if dc > 0 else range(cols)
-        for r in row_order:
-            for c in col_order:
-                if not free(r, c):
-                    continue
+        for r in (range(rows - 1, -1, -1) if dr > 0 else range(rows)):
+            for c in (range(cols - 1, -1, -1) if dc > 0 else range(cols)):
                 nr, nc = r + dr, c + dc
                 if diagonal:
-                    if not free.diagonal_step(r, c, dr, dc):
+                    if not (free(r, c) and free.diagonal_step(r, c, dr, dc)):
                         continue  # 0: no step possible
-                    # A diagonal jump stops at the next cell when a straight jump from there finds a jump point.
                     stops = table[nr, nc, INDEX[(dr, 0)]] > 0 or table[nr, nc, INDEX[(0, dc)]] > 0
                 else:
-                    if not free(nr, nc):
+                    if not (free(r, c) and free(nr, nc)):
                         continue
                     stops = any(forced(free, nr, nc, dr, dc, sr, sc) for sr, sc in sides(dr, dc))
-                if stops:
-                    table[r, c, k] = 1
-                else:
-                    after = table[nr, nc, k]
-                    table[r, c, k] = after + 1 if after > 0 else after - 1
+                after = table[nr, nc, k]
+                table[r, c, k] = 1 if stops else (after + 1 if after > 0 else after - 1)
     return table
 
 
 class JumpPointSearchPlus(JumpPointSearch):
     """JPS+: the jumps of :class:`JumpPointSearch` read from :func:`jump_table`, built once per map.
 
-    A jump in direction ``k`` from ``x`` reads ``t = table[x, k]``. The goal
+    A jump in direction ``k`` from ``x`` reads ``t = table[x, k]``; the goal
     changes the answer only where it lies on the jump's way:
 
-    * straight: if the goal is ``t_goal`` steps along the ray and ``t_goal <=
-      |t|``, the goal is the jump point; else the jump point ``t`` away if ``t > 0``;
-    * diagonal: the walk can take ``limit = |t|`` steps. At the step where its
-      row (or column) reaches the goal's, the straight jump from there along
-      that row (column) toward the goal reaches it if the goal is no farther
-      than that straight jump can walk; the earlier such step, if within
-      ``limit``, is the jump point; else the jump point ``t`` away if ``t > 0``.
-
-    Before the first stop of the table, no straight jump from a diagonal cell
-    finds a jump point (else the diagonal jump would have stopped there), so
-    "can walk" is the whole story: the result is exactly the online jump's.
+    * straight: if the goal is on the ray, ``a`` steps away, and ``a <= |t|``,
+      the goal is the jump point; else the jump point ``t`` away if ``t > 0``;
+    * diagonal: the walk visits the cells the table chains (``x + t d``, then
+      ``t'`` = its own entry further, ...) and, between them, the (at most two)
+      cells where the walk reaches the goal's row or column; at each, in walk
+      order, the straight jumps along the column and the row are answered as
+      above. Elsewhere no straight jump from the walk finds anything (the table
+      would have stopped there, and the goal is not on their rays), so the
+      jump points found are exactly the online jump's.
     """
 
     def __init__(self, grid: Grid, options: PlanOptions):
         super().__init__(grid, options)
         self.table = jump_table(grid.blocked)
 
-    def _straight_to(self, r: int, c: int, k: int, dr: int, dc: int, goal: Cell) -> int:
-        """Steps along straight direction ``k`` from ``(r, c)`` to the goal if the goal is on that ray, else 0."""
+    def jump_straight(self, r: int, c: int, dr: int, dc: int, goal: Cell) -> Cell | None:
+        t = int(self.table[r, c, INDEX[(dr, dc)]])
         gr, gc = goal
-        if dr == 0 and gr == r and _sign(gc - c) == dc:
-            return abs(gc - c)
-        if dc == 0 and gc == c and _sign(gr - r) == dr:
-            return abs(gr - r)
-        return 0
-
-    def jump(self, node: Cell, k: int, goal: Cell) -> Cell | None:
-        r, c = node
-        dr, dc = DIRECTIONS[k]
-        t = int(self.table[r, c, k])
-        limit = abs(t)
-        if not (dr and dc):
-            to_goal = self._straight_to(r, c, k, dr, dc, goal)
-            if 0 < to_goal <= limit:
-                return goal
-            return (r + t * dr, c + t * dc) if t > 0 else None
-        gr, gc = goal
-        candidates = []
-        if _sign(gr - r) == dr:  # the walk reaches the goal's row after |gr - r| steps
-            candidates.append((abs(gr - r), INDEX[(0, dc)]))  # then a straight jump along the row
-        if _sign(gc - c) == dc:  # the goal's column
-            candidates.append((abs(gc - c), INDEX[(dr, 0)]))  # then a straight jump along the column
-        for steps, straight in sorted(candidates):
-            if steps > limit:
-                break
-            yr, yc = r + steps * dr, c + steps * dc
-            if (yr, yc) == goal:
-                return goal
-            sdr, sdc = DIRECTIONS[straight]
-            to_goal = self._straight_to(yr, yc, straight, sdr, sdc, goal)
-            if 0 < to_goal <= abs(int(self.table[yr, yc, straight])):
-                return (yr, yc)
+        if dr == 0:
+            to_goal = (gc - c) * dc if gr == r else 0
+        else:
+            to_goal = (gr - r) * dr if gc == c else 0
+        if 0 < to_goal <= abs(t):
+            return goal
         return (r + t * dr, c + t * dc) if t > 0 else None
+
+    def jump_diagonal(self, r: int, c: int, dr: int, dc: int, goal: Cell) -> Iterator[tuple[Cell, int, int]]:
+        k = INDEX[(dr, dc)]
+        gr, gc = goal
+        # Steps after which the walk is on the goal's row / column (if it gets there).
+        aligned = sorted({steps for steps in ((gr - r) * dr, (gc - c) * dc) if steps > 0})
+        walked = 0
+        while True:
+            t = int(self.table[r + walked * dr, c + walked * dc, k])
+            reach = walked + abs(t)
+            stops = [a for a in aligned if walked < a <= reach and (t <= 0 or a < walked + t)]
+            if t > 0:
+                stops.append(walked + t)
+            for steps in stops:
+                yr, yc = r + steps * dr, c + steps * dc
+                if (yr, yc) == goal:
+                    yield goal, steps, 0
+                    return
+                for sdr, sdc in ((dr, 0), (0, dc)):  # the column, then the row
+                    found = self.jump_straight(yr, yc, sdr, sdc, goal)
+                    if found is not None:
+                        yield found, steps, abs(found[0] - yr) + abs(found[1] - yc)
+            if t <= 0:
+                return
+            walked += t
