@@ -26,7 +26,11 @@ pytestmark = pytest.mark.kernel
 INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 EXAMPLES = 500 if INTERPRETED else 1500
 
-ALGORITHMS = list(gridnav.ALGORITHMS)
+# The algorithms with a kernel that plan under every option drawn here (4 and 8 neighbours, every
+# corner rule, cell costs); the others are compared with their references in test_conformance.py
+# (which draws only what each spec supports) and in their own test files.
+ALGORITHMS = [name for name, spec in gridnav.ALGORITHMS.items()
+              if spec.kernel and spec.cell_costs and len(spec.neighborhoods) == 2 and len(spec.corner_rules) == 3]
 HEURISTIC_NAMES = list(HEURISTICS)
 
 

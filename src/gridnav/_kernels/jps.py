@@ -52,17 +52,18 @@ from .layout import (
 )
 
 __all__ = [
-    "jump_point_search", "jump_distances", "bit_boards", "scan", "jump_path",
+    "jump_point_search", "jump_distances", "bit_boards", "straight_jump", "write_path",
     "JumpPointKernel", "JumpPointPlusKernel", "INITIAL_HEAP_ROWS",
 ]
 
 INITIAL_HEAP_ROWS = 1024
+# Rows of the buffer the kernel writes a path (and its jump points) into; it grows for longer paths.
+INITIAL_PATH_ROWS = 1024
 
 # Directions are the rows of OFFSETS: 0-3 straight (N, E, S, W), 4-7 diagonal (NE, SE, SW, NW).
 N, E, S, W = 0, 1, 2, 3
 DR = np.array([dr for dr, _, _ in OFFSETS], dtype=np.int64)
 DC = np.array([dc for _, dc, _ in OFFSETS], dtype=np.int64)
-STEP = np.array([step for _, _, step in OFFSETS], dtype=np.float64)
 # DIRECTION[(dr + 1) * 3 + (dc + 1)] is the index of direction (dr, dc) (-1 for (0, 0)).
 DIRECTION = np.full(9, -1, dtype=np.int64)
 for _k, (_dr, _dc, _) in enumerate(OFFSETS):
@@ -70,63 +71,75 @@ for _k, (_dr, _dc, _) in enumerate(OFFSETS):
 ONE = np.uint64(1)
 SIXTY_THREE = np.uint64(63)
 NO_TABLE = np.zeros((1, 8), dtype=np.int16)
-NO_BOARDS = np.zeros((2, 1, 1), dtype=np.uint64)
-# Bit boards: rows[0] rows west to east, rows[1] mirrored; cols[0] columns north to south, cols[1] mirrored.
-_FORWARD, _MIRRORED = 0, 1
+NO_BITS = np.zeros(1, dtype=np.uint64)
 
 
 # ------------------------------------------------------------------------ bit boards
+@njit(cache=True)
+def board_words(length):
+    """64-bit words per line of ``length`` cells, with one spare word of zeros at the end."""
+    return ((length - 1) >> 6) + 2
+
+
 def _pack(lines: np.ndarray) -> np.ndarray:
-    """``(L, n)`` bool -> ``(L, words)`` uint64, bit ``j`` of a line = cell ``j``; one spare word of zeros."""
+    """``(L, n)`` bool -> ``(L * words,)`` uint64: line by line, bit ``j`` of a line is cell ``j``."""
     count, n = lines.shape
-    words = ((n - 1) >> 6) + 2
+    words = board_words(n)
     bits = np.zeros((count, words * 64), dtype=bool)
     bits[:, :n] = lines
     packed = np.packbits(bits, axis=1, bitorder="little")  # byte b holds cells 8b .. 8b + 7
-    return np.ascontiguousarray(packed.view("<u8").astype(np.uint64))
+    return packed.view("<u8").astype(np.uint64).reshape(-1)
 
 
-def bit_boards(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The free cells of the padded map as bits: ``rows`` (2, rows + 2, words) and ``cols`` (2, cols + 2, words).
+def bit_boards(blocked: np.ndarray) -> np.ndarray:
+    """The free cells of the padded map as bits, four boards one after the other in one uint64 array.
 
-    ``rows[0][r]`` holds padded row ``r`` west to east and ``rows[1][r]`` east to
-    west; ``cols[0][c]`` holds padded column ``c`` north to south and
-    ``cols[1][c]`` south to north. The ring of the padded map is blocked (0).
+    Board ``E`` holds the padded rows west to east, ``W`` the rows east to
+    west, ``S`` the padded columns north to south, ``N`` the columns south to
+    north, so each straight direction reads its lines in increasing position
+    (:func:`straight_jump`). The ring of the padded map is blocked (0 bits).
     """
     rows, cols = blocked.shape
     free = np.zeros((rows + 2, cols + 2), dtype=bool)
     free[1:-1, 1:-1] = ~blocked
-    row_boards = np.stack([_pack(free), _pack(free[:, ::-1])])
-    col_boards = np.stack([_pack(free.T), _pack(free.T[:, ::-1])])
-    return row_boards, col_boards
-
-
-@njit(cache=True, inline="always")
-def _window(board, b, line, pos):
-    """64 cells of ``board[b, line]`` from position ``pos``: bit ``j`` = cell ``pos + j``."""
-    word = pos >> 6
-    shift = np.uint64(pos & 63)
-    # The high word moves up by 64 - shift in two shifts, so shift = 0 needs no branch (a shift by 64
-    # is undefined); the branch version ran about 30 times slower in numba.
-    return (board[b, line, word] >> shift) | ((board[b, line, word + 1] << ONE) << (SIXTY_THREE - shift))
+    return np.concatenate([_pack(free), _pack(free[:, ::-1]), _pack(free.T), _pack(free.T[:, ::-1])])
 
 
 @njit(cache=True)
-def scan(board, b, line, pos, goal_t):
-    """Rule 1 on a bit board: steps from ``pos`` along ``line`` to the jump point, 0 for none.
+def straight_jump(bits, k, r, c, goal_r, goal_c, height, width):
+    """Rule 1 on the bit boards: steps from padded ``(r, c)`` in straight direction ``k`` to the jump point, 0 for none.
 
-    Reads 64 cells at a time of the line and of its two neighbour lines: a
-    cell ``j >= 1`` stops the jump when it is blocked (0 is returned: no jump
-    point), when a neighbour-line cell is free and the one before it blocked
-    (a forced neighbour), or when ``j == goal_t`` (the goal; ``goal_t <= 0``
-    when the goal is not ahead on this line).
+    Reads 64 cells at a time of the jump's line and of the two lines beside
+    it: the cell ``j >= 1`` steps ahead stops the jump when it is blocked (0 is
+    returned: no jump point), when a cell beside it is free and the one before
+    that blocked (a forced neighbour: ``side & ~(side << 1)``), or when it is
+    the goal; the first stop is the lowest set bit (count-trailing-zeros).
     """
+    row_words = board_words(width)
+    col_words = board_words(height)
+    if k == E:
+        base, words, line, pos = 0, row_words, r, c
+        goal_t = goal_c - c if goal_r == r else -1
+    elif k == W:
+        base, words, line, pos = height * row_words, row_words, r, width - 1 - c
+        goal_t = c - goal_c if goal_r == r else -1
+    elif k == S:
+        base, words, line, pos = 2 * height * row_words, col_words, c, r
+        goal_t = goal_r - r if goal_c == c else -1
+    else:
+        base, words, line, pos = 2 * height * row_words + width * col_words, col_words, c, height - 1 - r
+        goal_t = r - goal_r if goal_c == c else -1
+    mid_line = base + line * words
     done = 0
     while True:
         here = pos + done
-        mid = _window(board, b, line, here)
-        above = _window(board, b, line - 1, here)
-        below = _window(board, b, line + 1, here)
+        at = mid_line + (here >> 6)
+        shift = np.uint64(here & 63)
+        # Bits here .. here + 63 of three lines. The high word moves up by 64 - shift in two
+        # shifts, so shift = 0 needs no branch (a shift by 64 is undefined in LLVM).
+        mid = (bits[at] >> shift) | ((bits[at + 1] << ONE) << (SIXTY_THREE - shift))
+        above = (bits[at - words] >> shift) | ((bits[at - words + 1] << ONE) << (SIXTY_THREE - shift))
+        below = (bits[at + words] >> shift) | ((bits[at + words + 1] << ONE) << (SIXTY_THREE - shift))
         stop = (~mid | (above & ~(above << ONE)) | (below & ~(below << ONE))) & ~ONE
         ahead = goal_t - done
         if ahead > 0 and ahead < 64:
@@ -136,19 +149,7 @@ def scan(board, b, line, pos, goal_t):
             if ((mid >> np.uint64(j)) & ONE) == 0:
                 return 0
             return done + j
-        done += 63  # bit 63 becomes bit 0 of the next window (the cell before the next one)
-
-
-@njit(cache=True, inline="always")
-def _straight(rows, cols, k, r, c, goal_r, goal_c, height, width):
-    """Steps of the straight jump in direction ``k`` from padded ``(r, c)`` to its jump point (0: none)."""
-    if k == E:
-        return scan(rows, _FORWARD, r, c, goal_c - c if goal_r == r else -1)
-    if k == W:
-        return scan(rows, _MIRRORED, r, width - 1 - c, c - goal_c if goal_r == r else -1)
-    if k == S:
-        return scan(cols, _FORWARD, c, r, goal_r - r if goal_c == c else -1)
-    return scan(cols, _MIRRORED, c, height - 1 - r, r - goal_r if goal_c == c else -1)
+        done += 63  # bit 63 becomes bit 0 of the next window (the last cell read)
 
 
 # ------------------------------------------------------------------------ JPS+ table
@@ -196,55 +197,32 @@ def jump_distances(moves, width, out):
 
 
 @njit(cache=True, inline="always")
-def _table_straight(table, i, k, r, c, goal_r, goal_c):
-    """JPS+: steps of the straight jump in direction ``k`` from padded cell ``i = (r, c)`` (0: none).
+def _or_goal(t, dr, dc, r, c, goal_r, goal_c):
+    """JPS+: steps of a straight jump from padded ``(r, c)`` whose table entry is ``t`` (0: none).
 
     The goal, ``a`` steps ahead on the ray, is the jump point when ``a <= |t|``.
     """
-    t = np.int64(table[i, k])
-    if DR[k] == 0:
-        ahead = (goal_c - c) * DC[k] if goal_r == r else 0
+    if dr == 0:
+        ahead = (goal_c - c) * dc if goal_r == r else 0
     else:
-        ahead = (goal_r - r) * DR[k] if goal_c == c else 0
+        ahead = (goal_r - r) * dr if goal_c == c else 0
     if ahead > 0 and ahead <= abs(t):
         return ahead
     return t if t > 0 else 0
 
 
-@njit(cache=True, inline="always")
-def _relax(v, vr, vc, diagonal, straight, node, g_node, goal_r, goal_c, hcode, seen, closed, stamp, g, parent,
-           heap, no_pos, size, counter, visited, tracing, ev_kind, ev_cell, ev_parent, ev_value, events):
-    """Relax jump point ``v = (vr, vc)`` found ``diagonal`` + ``straight`` steps from ``node``, as an A* neighbour."""
-    sv = stamp[v]
-    if sv == closed:
-        return size, counter, visited, events
-    new_g = g_node + (straight + diagonal * SQRT2)  # geometry.king_length
-    if sv >= seen and new_g >= g[v]:
-        return size, counter, visited, events
-    h = estimate(hcode, abs(vr - goal_r), abs(vc - goal_c))
-    f = new_g + h
-    g[v] = new_g
-    parent[v] = node
-    if sv < seen:
-        visited += 1
-        stamp[v] = seen
-    size = push(heap, no_pos, size, key(f), key(h), counter, v)
-    counter += 1
-    if tracing:
-        events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
-                        EV_OPEN if sv < seen else EV_UPDATE, v, node, new_g, h, f)
-    return size, counter, visited, events
-
-
 # ------------------------------------------------------------------------ the search
 @njit(cache=True)
-def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
+def jump_point_search(moves, bits, table, ints, stamp, g, parent, heap, found, path,
                       ev_kind, ev_cell, ev_parent, ev_value, budget):
-    """JPS (``table`` of one row: jumps on the bit boards ``rows``/``cols``) or JPS+ (jumps read from ``table``).
+    """JPS (``table`` of one row: jumps on the bit boards ``bits``) or JPS+ (``bits`` of one word: jumps from ``table``).
 
-    Resumable like :func:`gridnav._kernels.best_first.best_first`; returns
-    ``FOUND``, ``NO_PATH``, ``LIMIT_REACHED``, ``PAUSED``, ``HEAP_FULL`` or
-    ``TRACE_FULL``.
+    ``found`` ((rows, 5) int64, at least :func:`pushes_per_expansion` rows) holds
+    the jump points one expansion finds before they are relaxed; once the goal
+    is found, its row 0 holds what :func:`write_path` returns, having written
+    the path into ``path`` (if it had the room). Resumable like
+    :func:`gridnav._kernels.best_first.best_first`; returns ``FOUND``,
+    ``NO_PATH``, ``LIMIT_REACHED``, ``PAUSED``, ``HEAP_FULL`` or ``TRACE_FULL``.
     """
     width = ints[I_WIDTH]
     height = stamp.shape[0] // width
@@ -316,6 +294,7 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
                             NAN, NAN, NAN)
         if node == goal:
             status = FOUND
+            found[0, 0], found[0, 1], found[0, 2] = write_path(parent, goal, width, path)
             break
         # 4) The directions rule 3 keeps, from the direction of the last move into the jump point.
         r = node // width
@@ -344,7 +323,9 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
                 for s in range(4):
                     if (s - k) % 2 != 0 and ((here >> s) & 1) != 0 and ((before >> s) & 1) == 0:
                         wanted |= (1 << s) | (1 << DIRECTION[(dr + DR[s] + 1) * 3 + dc + DC[s] + 1])
-        g_node = g[node]
+
+        # 5) Jump in those directions, in order; `found` collects (cell, row, col, diagonal steps, straight steps).
+        n = 0
         for k in range(8):
             if ((wanted >> k) & 1) == 0:
                 continue
@@ -352,14 +333,16 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
             dc = DC[k]
             if k < 4:  # rule 1
                 if plus:
-                    t = _table_straight(table, node, k, r, c, goal_r, goal_c)
+                    t = _or_goal(np.int64(table[node, k]), dr, dc, r, c, goal_r, goal_c)
                 else:
-                    t = _straight(rows, cols, k, r, c, goal_r, goal_c, height, width)
+                    t = straight_jump(bits, k, r, c, goal_r, goal_c, height, width)
                 if t > 0:
-                    size, counter, visited, events = _relax(
-                        node + t * offset[k], r + t * dr, c + t * dc, 0, t, node, g_node, goal_r, goal_c, hcode,
-                        seen, closed, stamp, g, parent, heap, no_pos, size, counter, visited, tracing,
-                        ev_kind, ev_cell, ev_parent, ev_value, events)
+                    found[n, 0] = node + t * offset[k]
+                    found[n, 1] = r + t * dr
+                    found[n, 2] = c + t * dc
+                    found[n, 3] = 0
+                    found[n, 4] = t
+                    n += 1
                 continue
             # Rule 2: walk the diagonal; at each cell that stops it, the column jump, then the row jump.
             along = S if dr > 0 else N
@@ -372,8 +355,8 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
             y = node
             walked = 0
             while True:
-                # The next cell on the walk where a straight jump may find something, `walked` steps out.
                 if plus:
+                    # The next cell that may stop the walk: the table's, or a meeting with the goal's line.
                     t = np.int64(table[y, k])
                     reach = walked + abs(t)
                     stop = walked + t if t > 0 else reach + 1
@@ -386,28 +369,56 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
                     y += (stop - walked) * offset[k]
                     walked = stop
                 else:
-                    if ((moves[y] >> k) & 1) == 0:
+                    if ((moves[y] >> k) & 1) == 0:  # target or a side cell blocked
                         break
                     y += offset[k]
                     walked += 1
                 yr = r + walked * dr
                 yc = c + walked * dc
                 if y == goal:
-                    size, counter, visited, events = _relax(
-                        y, yr, yc, walked, 0, node, g_node, goal_r, goal_c, hcode, seen, closed, stamp, g, parent,
-                        heap, no_pos, size, counter, visited, tracing, ev_kind, ev_cell, ev_parent, ev_value, events)
+                    found[n, 0] = y
+                    found[n, 1] = yr
+                    found[n, 2] = yc
+                    found[n, 3] = walked
+                    found[n, 4] = 0
+                    n += 1
                     break
                 for turn in range(2):
                     sk = along if turn == 0 else across
                     if plus:
-                        u = _table_straight(table, y, sk, yr, yc, goal_r, goal_c)
+                        u = _or_goal(np.int64(table[y, sk]), DR[sk], DC[sk], yr, yc, goal_r, goal_c)
                     else:
-                        u = _straight(rows, cols, sk, yr, yc, goal_r, goal_c, height, width)
+                        u = straight_jump(bits, sk, yr, yc, goal_r, goal_c, height, width)
                     if u > 0:
-                        size, counter, visited, events = _relax(
-                            y + u * offset[sk], yr + u * DR[sk], yc + u * DC[sk], walked, u, node, g_node, goal_r,
-                            goal_c, hcode, seen, closed, stamp, g, parent, heap, no_pos, size, counter, visited,
-                            tracing, ev_kind, ev_cell, ev_parent, ev_value, events)
+                        found[n, 0] = y + u * offset[sk]
+                        found[n, 1] = yr + u * DR[sk]
+                        found[n, 2] = yc + u * DC[sk]
+                        found[n, 3] = walked
+                        found[n, 4] = u
+                        n += 1
+
+        # 6) Relax each jump point found like an A* neighbour, its run's length as the step.
+        g_node = g[node]
+        for i in range(n):
+            v = found[i, 0]
+            sv = stamp[v]
+            if sv == closed:
+                continue
+            new_g = g_node + (found[i, 4] + found[i, 3] * SQRT2)  # geometry.king_length(straight, diagonal)
+            if sv >= seen and new_g >= g[v]:
+                continue
+            h = estimate(hcode, abs(found[i, 1] - goal_r), abs(found[i, 2] - goal_c))
+            f = new_g + h
+            g[v] = new_g
+            parent[v] = node
+            if sv < seen:
+                visited += 1
+                stamp[v] = seen
+            size = push(heap, no_pos, size, key(f), key(h), counter, v)
+            counter += 1
+            if tracing:
+                events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
+                                EV_OPEN if sv < seen else EV_UPDATE, v, node, new_g, h, f)
 
     ints[I_EXPANDED] = expanded
     ints[I_VISITED] = visited
@@ -417,17 +428,21 @@ def jump_point_search(moves, rows, cols, table, ints, stamp, g, parent, heap,
     return status
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def pushes_per_expansion(height, width):
     """Most jump points one expansion can find: one per straight jump, two per diagonal cell walked, the goal."""
     return 4 + 4 * (2 * min(height, width) + 1)
 
 
 @njit(cache=True)
-def jump_path(parent, goal, width):
-    """The cell path and the jump points (unpadded ``(row, col)``) from the parent links, and its diagonal steps.
+def write_path(parent, goal, width, out):
+    """The jump points and the cell path from the parent links, written into ``out`` when it has the room.
 
-    Each pair of jump points is joined by its run of king moves: diagonal first, then straight.
+    Rows ``[0, points)`` of ``out`` ((rows, 2) int64) get the jump points and
+    rows ``[points, points + cells)`` the cell path, start to goal, unpadded
+    ``(row, col)``; each pair of jump points is joined by its run of king moves,
+    diagonal first, then straight. Returns ``(points, cells, diagonal steps)``;
+    nothing is written when ``out`` has fewer than ``points + cells`` rows.
     """
     points = 0
     cells = 1
@@ -442,27 +457,27 @@ def jump_path(parent, goal, width):
             cells += max(dr, dc)
             diagonal += min(dr, dc)
         node = p
-    path = np.empty((cells, 2), dtype=np.int64)
-    jump_points = np.empty((points, 2), dtype=np.int64)
+    if out.shape[0] < points + cells:
+        return points, cells, diagonal
     node = goal
-    i = cells - 1
+    i = points + cells - 1
     j = points - 1
     while True:
         r = node // width
         c = node - r * width
-        jump_points[j, 0] = r - 1
-        jump_points[j, 1] = c - 1
+        out[j, 0] = r - 1
+        out[j, 1] = c - 1
         j -= 1
         p = parent[node]
         if p < 0:
-            path[i, 0] = r - 1
-            path[i, 1] = c - 1
+            out[i, 0] = r - 1
+            out[i, 1] = c - 1
             break
         pr = p // width
         pc = p - pr * width
         while r != pr or c != pc:  # back to the parent: the straight part first, then the diagonal
-            path[i, 0] = r - 1
-            path[i, 1] = c - 1
+            out[i, 0] = r - 1
+            out[i, 1] = c - 1
             i -= 1
             left_r = abs(r - pr)
             left_c = abs(c - pc)
@@ -474,7 +489,7 @@ def jump_path(parent, goal, width):
                 r += 1 if pr > r else -1
                 c += 1 if pc > c else -1
         node = p
-    return path, jump_points, diagonal
+    return points, cells, diagonal
 
 
 # ------------------------------------------------------------------------ drivers
@@ -484,19 +499,18 @@ class JumpPointKernel(KernelSearch):
     def __init__(self, grid: Grid, options: PlanOptions):
         super().__init__(grid, options)
         began = time.perf_counter()
-        self.row_bits, self.col_bits, self.table = self._prepare(grid)
+        self.bits, self.table = self._prepare(grid)
         self.preprocessing_s = time.perf_counter() - began
-        for array in (self.row_bits, self.col_bits, self.table):
+        for array in (self.bits, self.table):
             array.setflags(write=False)
 
-    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        rows, cols = bit_boards(grid.blocked)
-        return rows, cols, NO_TABLE
+    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
+        return bit_boards(grid.blocked), NO_TABLE
 
     @property
     def preprocessed_bytes(self) -> int:
         """Bytes of the per-map structures this engine adds to the padded map (bit boards or table)."""
-        return int(sum(a.nbytes for a in (self.row_bits, self.col_bits, self.table) if a is not NO_TABLE and a is not NO_BOARDS))
+        return int(sum(a.nbytes for a in (self.bits, self.table) if a is not NO_TABLE and a is not NO_BITS))
 
     @property
     def workspace_bytes(self) -> int:
@@ -504,13 +518,15 @@ class JumpPointKernel(KernelSearch):
 
     def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
         most = pushes_per_expansion(self.grid.rows + 2, self.grid.cols + 2)
-        return {"heap": heap_rows(max(min(INITIAL_HEAP_ROWS, cells), 2 * most))}
+        return {"heap": heap_rows(max(min(INITIAL_HEAP_ROWS, cells), 2 * most)),
+                "found": np.empty((most, 5), dtype=np.int64), "path": np.empty((INITIAL_PATH_ROWS, 2), dtype=np.int64)}
 
     def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
         m = self.map
         while True:
-            status = jump_point_search(m.moves, self.row_bits, self.col_bits, self.table, ints, ws.stamp, ws.g, ws.parent,
-                                       ws.arrays["heap"], ws.ev_kind, ws.ev_cell, ws.ev_parent, ws.ev_value, budget)
+            status = jump_point_search(m.moves, self.bits, self.table, ints, ws.stamp, ws.g, ws.parent,
+                                       ws.arrays["heap"], ws.arrays["found"], ws.arrays["path"], ws.ev_kind,
+                                       ws.ev_cell, ws.ev_parent, ws.ev_value, budget)
             if status == HEAP_FULL:
                 heap = ws.arrays["heap"]
                 grown = heap_rows(2 * (heap.shape[0] - 1))
@@ -550,20 +566,24 @@ class JumpPointKernel(KernelSearch):
         visited = int(ints[I_VISITED])
         if status != FOUND:
             return Outcome(_STATUS[status], expanded=expanded, visited=visited, trace=events)
-        path, jump_points, diagonal = jump_path(ws.parent, goal_index, width)
+        points, cells, diagonal = (int(v) for v in ws.arrays["found"][0, :3])
+        out = ws.arrays["path"]
+        if len(out) < points + cells:  # a long path: a larger buffer, kept for later queries
+            out = ws.arrays["path"] = np.empty((2 * (points + cells), 2), dtype=np.int64)
+            write_path(ws.parent, goal_index, width, out)
         return Outcome(
-            PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events,
-            length=king_length(len(path) - 1 - diagonal, diagonal), extras={"jump_points": jump_points},
+            PlanStatus.FOUND, out[points:points + cells].copy(), float(ws.g[goal_index]), expanded, visited, events,
+            length=king_length(cells - 1 - diagonal, diagonal), extras={"jump_points": out[:points].copy()},
         )
 
 
 class JumpPointPlusKernel(JumpPointKernel):
     """Compiled JPS+: the jump distance table is built once, here, per map (``preprocessing_s``)."""
 
-    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
         m = self.map
         dtype = np.int16 if max(grid.shape) + 2 < np.iinfo(np.int16).max else np.int32
         table = np.empty((m.cells, 8), dtype=dtype)
         jump_distances(m.moves, m.width, table)
-        return NO_BOARDS, NO_BOARDS, table
+        return NO_BITS, table
 
