@@ -456,3 +456,24 @@ def test_the_reference_meets_the_published_optima_on_a_sample():
                 check_moves(grid.blocked, result.path, s.start, s.goal)
                 checked += 1
     assert checked >= 100
+
+
+def test_the_paper_sweep_has_a_jps_row_labelled_beyond_the_paper():
+    from gridnav.experiments.report import _beyond_paper_note, _sweep_rows
+    from gridnav.experiments.sweep import MapTask, run_map, summarize
+
+    records = [run_map(MapTask(size=30, density=d, index=0, seed=5)) for d in (0.1, 0.3)]
+    for record in records:
+        (run,) = record["beyond_paper"]
+        astar = next(r for r in record["runs"] if r["heuristic"] == "octile" and r["neighborhood"] == 8)
+        assert run["algorithm"] == "jps" and run["optimal"] and run["length"] == pytest.approx(astar["length"])
+        assert run["search_nodes"] < astar["search_nodes"] and run["engines_agree"]
+        assert run["search_nodes_vs_astar"] == run["search_nodes"] / astar["search_nodes"]
+    summary = summarize(records)
+    assert {(r["heuristic"], r["neighborhood"]) for r in summary["statistics"]} == {
+        (h, n) for h in ("manhattan", "euclidean", "octile") for n in (4, 8)}  # the paper's rows are unchanged
+    (row,) = summary["beyond_paper"]
+    assert row["optimal_fraction"] == 1.0 and row["search_nodes_vs_astar"]["mean"] < 1.0
+    labels = [r[0] for r in _sweep_rows(summary, 30)[1]]
+    assert labels[-1] == "jps (octile, beyond the paper)" and len(labels) == 7
+    assert "beyond the paper" in _beyond_paper_note(summary)[0]

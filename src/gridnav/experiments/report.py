@@ -209,7 +209,31 @@ def _sweep_rows(summary: dict, size: int) -> tuple[list[str], list[list[Any]]]:
         rows.append([r["heuristic"], r["neighborhood"], _ci(r["search_nodes"]), _ci(r["expanded"]),
                      _ci(r["path_nodes"]), _ci(r["length"], 2), _ci(r["search_nodes_vs_octile"], 2), worse,
                      *[f"{r['median_time_ms'][e]:.3f}" for e in engines]])
+    for r in summary.get("beyond_paper", []):  # beyond the paper: labelled so, ratios to octile A*'s
+        if r["size"] == size:
+            rows.append([f"{r['algorithm']} ({r['heuristic']}, beyond the paper)", r["neighborhood"],
+                         _ci(r["search_nodes"]), _ci(r["expanded"]), _ci(r["path_nodes"]), _ci(r["length"], 2),
+                         _ci(r["search_nodes_vs_astar"], 2), f"{100 * (1 - r['optimal_fraction']):.0f}%",
+                         *[f"{r['median_time_ms'][e]:.3f}" for e in engines]])
     return headers, rows
+
+
+def _beyond_paper_note(summary: dict) -> list[str]:
+    """What the sweep tables' beyond-the-paper rows are, with this run's figures."""
+    rows = summary.get("beyond_paper", [])
+    if not rows:
+        return []
+    parts = [f"{r['size']}x{r['size']}: {r['algorithm']} {r['search_nodes_vs_astar']['mean']:.2f}x octile A*'s search "
+             f"nodes, {r['expanded_vs_astar']['mean']:.2f}x its expansions, optimal on "
+             f"{100 * r['optimal_fraction']:.0f}% of maps"
+             + ", speed-up over octile A* (median per map) "
+             + ", ".join(f"{r['median_time_vs_astar'][e]:.1f}x ({e} engine)" for e in summary["engines"])
+             for r in rows]
+    return ["Rows marked *beyond the paper* are not in the paper: `jps` is jump point search (8 neighbours, no "
+            "corner cutting, the same octile heuristic), which reaches the paper's aim of fewer search nodes by "
+            "pruning symmetric paths instead of by the heuristic. Its search nodes are jump points, and "
+            "\"nodes/octile\" is the per-map ratio to octile A*'s with 8 neighbours; its lengths are checked "
+            "against the same optimum. " + "; ".join(parts) + ".", ""]
 
 
 def _claims(t1: dict, t2: dict, summary: dict) -> list[tuple[str, str, str]]:
@@ -381,6 +405,7 @@ def _report(args: dict, env: dict, fig2: dict, t1: dict, t2: dict, summary: dict
     ]
     for size in summary["sizes"]:
         lines += [f"### {size}x{size}", "", _table(*_sweep_rows(summary, size)), ""]
+    lines += _beyond_paper_note(summary)
     lines += [f"![sweep]({figures[5]})", "",
               _table(["size", "density", "maps", "draws", "rejected", "blocked"],
                      [[c["size"], f"{100 * c['density']:.0f}%", c["maps"], c["draws"], c["rejected_draws"],

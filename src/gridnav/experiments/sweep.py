@@ -39,12 +39,17 @@ from ..planner import Planner
 from .maps import connected_random_map, optimal_lengths
 from .setups import HEURISTIC_ORDER
 
-__all__ = ["SIZES", "DENSITIES", "MapTask", "run_map", "run_sweep", "summarize", "mean_ci", "tie_exceptions"]
+__all__ = ["SIZES", "DENSITIES", "BEYOND_PAPER", "MapTask", "run_map", "run_sweep", "summarize", "mean_ci",
+           "tie_exceptions"]
 
 SIZES = (10, 50, 200)
 DENSITIES = (0.1, 0.2, 0.3, 0.4)
 NEIGHBORHOODS = (4, 8)
 EPS = 1e-9
+# Beyond the paper: (algorithm, heuristic) pairs that pursue the paper's aim, fewer search nodes,
+# by other means; each is planned on every sweep map with 8 neighbours and no corner cutting (the
+# paper's best set-up) and compared with octile A* there (``record["beyond_paper"]``).
+BEYOND_PAPER = (("jps", "octile"),)
 
 
 @dataclass(frozen=True)
@@ -82,6 +87,8 @@ def warm_up(engines: Iterable[str]) -> None:
         for heuristic in HEURISTIC_ORDER:
             for neighborhood in NEIGHBORHOODS:
                 Planner(grid, heuristic=heuristic, neighborhood=neighborhood, backend=engine).plan((0, 0), (7, 7))
+        for algorithm, heuristic in BEYOND_PAPER:
+            Planner(grid, algorithm=algorithm, heuristic=heuristic, backend=engine).plan((0, 0), (7, 7))
         _WARM.add(engine)
 
 
@@ -118,7 +125,7 @@ def run_map(task: MapTask, engines: Iterable[str] | None = None) -> dict[str, An
     record: dict[str, Any] = {
         "name": task.name, "size": task.size, "density": task.density, "index": task.index,
         "draws": draws, "blocked_fraction": float(blocked.mean()), "runs": [], "bounds": {},
-        "optimum": {}, "map_text": format_movingai_map(grid),
+        "optimum": {}, "map_text": format_movingai_map(grid), "beyond_paper": [],
     }
     for neighborhood in NEIGHBORHOODS:
         dist = optimal_lengths(grid, start, neighborhood)
@@ -149,7 +156,34 @@ def run_map(task: MapTask, engines: Iterable[str] | None = None) -> dict[str, An
             if heuristic in ("euclidean", "octile"):
                 must, tie = _must_and_tie(dist, heuristic, goal, optimum)
                 record["bounds"][f"{heuristic}/{neighborhood}"] = {"must_expand": must, "ties": tie}
+        if neighborhood == 8:
+            astar = next(r for r in record["runs"] if r["heuristic"] == "octile" and r["neighborhood"] == 8)
+            record["beyond_paper"] += [_beyond_run(grid, start, goal, algorithm, heuristic, optimum, astar, engines)
+                                       for algorithm, heuristic in BEYOND_PAPER]
     return record
+
+
+def _beyond_run(grid: Grid, start, goal, algorithm: str, heuristic: str, optimum: float, astar: dict[str, Any],
+                engines: list[str]) -> dict[str, Any]:
+    """One beyond-the-paper run on a sweep map, with its counts relative to octile A*'s (8 neighbours)."""
+    times: dict[str, float] = {}
+    results = []
+    for engine in engines:
+        result = Planner(grid, algorithm=algorithm, heuristic=heuristic, backend=engine).plan(start, goal)
+        times[engine] = 1e3 * result.time_s
+        results.append(result)
+    first = results[0]
+    return {
+        "algorithm": algorithm, "heuristic": heuristic, "neighborhood": 8,
+        "found": bool(first), "search_nodes": int(first.visited), "expanded": int(first.expanded),
+        "path_nodes": int(first.path_nodes), "length": float(first.length),
+        "optimal": bool(abs(first.length - optimum) <= 1e-9),
+        "search_nodes_vs_astar": first.visited / astar["search_nodes"],
+        "expanded_vs_astar": first.expanded / astar["expanded"],
+        "time_ms": times, "astar_time_ms": astar["time_ms"],
+        "engines_agree": all((r.expanded, r.visited, r.path.tolist()) == (first.expanded, first.visited, first.path.tolist())
+                             for r in results),
+    }
 
 
 def _init_worker() -> None:
@@ -272,9 +306,27 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
                               "draws": sum(r["draws"] for r in group),
                               "rejected_draws": sum(r["draws"] - 1 for r in group),
                               "mean_blocked_fraction": statistics.fmean(r["blocked_fraction"] for r in group)})
+    beyond = []
+    for size in sizes:
+        for algorithm, heuristic in sorted({(x["algorithm"], x["heuristic"]) for r in records if r["size"] == size
+                                            for x in r.get("beyond_paper", [])}):
+            runs = [x for r in records if r["size"] == size for x in r["beyond_paper"]
+                    if (x["algorithm"], x["heuristic"]) == (algorithm, heuristic)]
+            row = {"size": size, "algorithm": algorithm, "heuristic": heuristic, "neighborhood": 8, "maps": len(runs)}
+            for metric in METRICS:
+                row[metric] = mean_ci([float(x[metric]) for x in runs])
+            row["search_nodes_vs_astar"] = mean_ci([x["search_nodes_vs_astar"] for x in runs])
+            row["expanded_vs_astar"] = mean_ci([x["expanded_vs_astar"] for x in runs])
+            row["optimal_fraction"] = sum(x["optimal"] for x in runs) / len(runs)
+            row["median_time_ms"] = {e: statistics.median(x["time_ms"][e] for x in runs) for e in engines}
+            row["median_time_vs_astar"] = {e: statistics.median(x["astar_time_ms"][e] / x["time_ms"][e] for x in runs)
+                                           for e in engines}
+            row["engines_agree"] = all(x["engines_agree"] for x in runs)
+            beyond.append(row)
     return {
         "maps": len(records),
         "sizes": sizes,
+        "beyond_paper": beyond,
         "densities": sorted({r["density"] for r in records}),
         "engines": engines,
         "statistics": statistics_rows,
