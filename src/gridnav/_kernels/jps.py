@@ -562,11 +562,10 @@ class JumpPointKernel(KernelSearch):
                 status = self._step(ws, ints, CHUNK_EXPANSIONS)
 
         events = self._events(ws, int(ints[I_EVENTS])) if trace else None
-        expanded = int(ints[I_EXPANDED])
-        visited = int(ints[I_VISITED])
+        expanded, visited = int(ints[I_EXPANDED]), int(ints[I_VISITED])
         if status != FOUND:
             return Outcome(_STATUS[status], expanded=expanded, visited=visited, trace=events)
-        points, cells, diagonal = (int(v) for v in ws.arrays["found"][0, :3])
+        points, cells, diagonal = ws.arrays["found"][0, :3].tolist()
         out = ws.arrays["path"]
         if len(out) < points + cells:  # a long path: a larger buffer, kept for later queries
             out = ws.arrays["path"] = np.empty((2 * (points + cells), 2), dtype=np.int64)
