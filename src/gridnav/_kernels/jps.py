@@ -34,6 +34,7 @@ import time
 
 import numpy as np
 
+from ..errors import InvalidRequestError
 from ..geometry import king_length
 from ..grid import Cell, Grid
 from ..neighborhoods import OFFSETS, SQRT2
@@ -538,7 +539,11 @@ class JumpPointKernel(KernelSearch):
             else:
                 return status
 
-    def _search(self, ws: Workspace, start: Cell, goal: Cell, trace: bool) -> Outcome:
+    def _search(self, ws: Workspace, starts: tuple[Cell, ...], goals: tuple[Cell, ...], trace: bool) -> Outcome:
+        if len(starts) != 1 or len(goals) != 1:  # the registry does not declare several_ends for JPS
+            raise InvalidRequestError(f"jump point search plans from one start to one goal, got {len(starts)} "
+                                      f"starts and {len(goals)} goals")
+        (start,), (goal,) = starts, goals
         width = self.map.width
         ints = self.template.copy()
         ints[I_START] = (start[0] + 1) * width + start[1] + 1
