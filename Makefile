@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench
+.PHONY: demo test test-fast venv clean bench test-movingai-jps
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -28,6 +28,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+	cd bench/js && npm ci --silent
+	$(BIN)/python bench/jps.py
+
+# jps and jps_plus on every Moving AI scenario (make test checks every 10th).
+test-movingai-jps: $(STAMP)
+	GRIDNAV_MOVINGAI=all $(BIN)/python -m pytest -q tests/test_jps_movingai.py
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"

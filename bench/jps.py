@@ -22,9 +22,10 @@ same queries in one ``node`` process (``bench/js/pathfinding_bench.js``): its
 search time excludes the ``grid.clone()`` each query needs (reported apart);
 its paths get the same checks.
 
-Targets printed at the end: ``jps`` at least 10x faster than ``astar`` (median
-of the per-map ratios over the game maps), at least 20x fewer expansions,
-never slower on any map; ``jps_plus`` at least 1.5x faster than ``jps``; JPS+'s
+Targets printed at the end, each said met or missed: ``jps`` at least 10x
+faster than ``astar`` (median of the per-map ratios over the game maps;
+moonshot 30x), at least 20x fewer expansions, never slower on any map;
+``jps_plus`` at least 1.5x faster than ``jps`` (median over all maps); JPS+'s
 table under 1 s per 512x512 map. Results: ``bench/results/jps.json`` and
 ``jps.md``.
 """
@@ -191,6 +192,24 @@ def targets(records: list[dict]) -> dict:
     }
 
 
+def verdicts(goals: dict) -> dict:
+    """Each target of the issue, met (True) or missed (False), from :func:`targets`."""
+    g = goals
+    table = g["jps_plus_preprocessing_max_s_512x512"]
+    return {
+        "jps_10x_faster": g["jps_speedup_median_over_game_maps"] >= 10.0,
+        "jps_30x_faster": g["jps_speedup_median_over_game_maps"] >= 30.0,
+        "jps_20x_fewer_expansions": g["jps_fewer_expansions_median_over_game_maps"] >= 20.0,
+        "jps_never_slower": g["jps_speedup_min_over_all_maps"] >= 1.0,
+        "jps_plus_1_5x_faster": g["jps_plus_over_jps_median_over_all_maps"] >= 1.5,
+        "jps_plus_table_under_1s": table is not None and table < 1.0,
+    }
+
+
+def verdict(goals: dict, name: str) -> str:
+    return "met" if goals["met"][name] else "missed"
+
+
 def markdown(meta: dict, records: list[dict], js, goals: dict) -> str:
     has_js = isinstance(js, dict)
     js_maps = {m["map"]: m for m in js["maps"]} if has_js else {}
@@ -203,8 +222,8 @@ def markdown(meta: dict, records: list[dict], js, goals: dict) -> str:
         + ("; PathFinding.js: its JPS time (search only, `grid.clone()` apart) / gridnav jps's." if has_js else "."),
         "",
         "| map | A* ms (expanded) | jps ms (expanded) | jps_plus ms | A*/jps time | A*/jps expanded | jps/jps_plus "
-        "| JPS+ table ms | " + ("PathFinding.js JPS ms (expanded) | PF.js/jps |" if has_js else ""),
-        "|---|---|---|---|---|---|---|---|" + ("---|---|" if has_js else ""),
+        "| JPS+ table ms | " + ("PathFinding.js JPS ms (expanded) | PF.js/jps | PF.js/A* |" if has_js else ""),
+        "|---|---|---|---|---|---|---|---|" + ("---|---|---|" if has_js else ""),
     ]
     for r in records:
         c = r["contenders"]
@@ -217,22 +236,27 @@ def markdown(meta: dict, records: list[dict], js, goals: dict) -> str:
         ]
         if has_js:
             m = js_maps[r["map"]]
-            cells += [f"{m['median_s'] * 1e3:.3f} ({m['median_expanded']:.0f})", f"{m['over_jps_time']:.1f}x"]
+            cells += [f"{m['median_s'] * 1e3:.3f} ({m['median_expanded']:.0f})", f"{m['over_jps_time']:.1f}x",
+                      f"{m['over_astar_time']:.2f}x"]
         out.append(f"| {r['map']} {r['shape'][0]}x{r['shape'][1]} | " + " | ".join(cells) + " |")
     g = goals
     out += [
         "",
         f"- jps vs A*, median of the per-map time ratios over the game maps ({', '.join(g['game_maps'])}): "
-        f"**{g['jps_speedup_median_over_game_maps']:.1f}x** (target 10x; median over their queries one by one: "
+        f"**{g['jps_speedup_median_over_game_maps']:.1f}x**, target 10x: **{verdict(g, 'jps_10x_faster')}** "
+        f"(moonshot 30x: {verdict(g, 'jps_30x_faster')}; median over their queries one by one: "
         f"{g['jps_speedup_median_over_game_map_queries']:.1f}x)",
         f"- expansions, A* / jps, median over the game maps: **{g['jps_fewer_expansions_median_over_game_maps']:.1f}x** "
-        f"(lowest {g['jps_fewer_expansions_min_over_game_maps']:.1f}x; target 20x)",
-        f"- slowest map for jps against A*: {g['jps_slowest_map']}, **{g['jps_speedup_min_over_all_maps']:.2f}x** "
-        "(target: never below 1x)",
+        f"(lowest {g['jps_fewer_expansions_min_over_game_maps']:.1f}x), target 20x: "
+        f"**{verdict(g, 'jps_20x_fewer_expansions')}**",
+        f"- slowest map for jps against A*: {g['jps_slowest_map']}, **{g['jps_speedup_min_over_all_maps']:.2f}x**, "
+        f"target never below 1x: **{verdict(g, 'jps_never_slower')}**",
         f"- jps_plus vs jps, median over all maps: **{g['jps_plus_over_jps_median_over_all_maps']:.2f}x** "
-        f"(game maps {g['jps_plus_over_jps_median_over_game_maps']:.2f}x; target 1.5x)",
-        f"- JPS+ table, slowest 512x512 map: **{g['jps_plus_preprocessing_max_s_512x512'] * 1e3:.0f} ms** "
-        f"(target under 1 s), {records[0]['jps_plus_bytes_per_cell']:.0f} bytes per padded cell; JPS's bit boards "
+        f"(game maps {g['jps_plus_over_jps_median_over_game_maps']:.2f}x), target 1.5x: "
+        f"**{verdict(g, 'jps_plus_1_5x_faster')}**",
+        f"- JPS+ table, slowest 512x512 map: **{g['jps_plus_preprocessing_max_s_512x512'] * 1e3:.0f} ms**, "
+        f"target under 1 s: **{verdict(g, 'jps_plus_table_under_1s')}**; "
+        f"{records[0]['jps_plus_bytes_per_cell']:.0f} bytes per padded cell; JPS's bit boards "
         f"{max(r['jps_bit_boards_s'] for r in records) * 1e3:.1f} ms at most, "
         f"{statistics.median(r['jps_bit_boards_bytes_per_cell'] for r in records):.2f} bytes per cell",
     ]
@@ -274,6 +298,7 @@ def main(argv=None) -> int:
     js = "skipped (--no-js)" if args.no_js else run_pathfinding_js(maps, records, meta["repeats"])
     meta["load_average_end"] = list(os.getloadavg())
     goals = targets(records)
+    goals["met"] = verdicts(goals)
     args.out.mkdir(parents=True, exist_ok=True)
     from gridnav.io.atomic import atomic_write_text
 

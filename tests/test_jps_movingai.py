@@ -1,16 +1,18 @@
-"""Every Moving AI scenario of the shared data is met by the compiled JPS and JPS+.
+"""The compiled JPS and JPS+ against the published optimal lengths of the Moving AI scenarios.
 
 The published optimal lengths assume sqrt(2) diagonals and no corner cutting,
 the only rule jump point search plans under; each scenario's tolerance is the
-precision its file states. The readable references run a sample of the same
+precision its file states. The suite runs every 10th scenario of every file
+and the last (longest) one; ``make test-movingai-jps`` (``GRIDNAV_MOVINGAI=all``)
+runs all 22,294 of them. The readable references run a sample of the same
 scenarios in ``test_jps.py``.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from gridnav import Planner, load_map, load_scenarios
@@ -19,17 +21,27 @@ from conftest import require_shared_data
 from test_jps import check_moves
 
 EXPECTED_SCENARIOS = 22294
+EVERY = os.environ.get("GRIDNAV_MOVINGAI", "") == "all"
+STRIDE = 10
+
+
+def picked(count: int) -> list[int]:
+    """Positions of the scenarios checked: all of them, or every STRIDE-th and the last."""
+    if EVERY:
+        return list(range(count))
+    return sorted(set(range(0, count, STRIDE)) | {count - 1})
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("algorithm", ["jps", "jps_plus"])
-def test_jump_point_search_meets_every_published_optimal_length(algorithm):
-    checked = 0
+def test_jump_point_search_meets_the_published_optimal_lengths(algorithm):
+    checked = total = 0
     for scen in sorted(require_shared_data("movingai").glob("*.scen")):
         scenarios = load_scenarios(scen)
+        total += len(scenarios)
         grid = load_map(scen.parent / Path(scenarios[0].map_name).name)
         planner = Planner(grid, algorithm=algorithm, heuristic="octile", backend="numba")
-        for s in scenarios:
+        for s in (scenarios[i] for i in picked(len(scenarios))):
             result = planner.plan(s.start, s.goal)
             where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
             assert result.found, where
@@ -39,4 +51,5 @@ def test_jump_point_search_meets_every_published_optimal_length(algorithm):
             points = result.extras["jump_points"]
             assert tuple(points[0]) == s.start and tuple(points[-1]) == s.goal and len(points) <= result.expanded
             checked += 1
-    assert checked == EXPECTED_SCENARIOS
+    assert total == EXPECTED_SCENARIOS
+    assert checked == EXPECTED_SCENARIOS if EVERY else checked >= EXPECTED_SCENARIOS // STRIDE
