@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench mutate fuzz soak bench-threads
+.PHONY: demo test test-fast venv clean bench mutate fuzz soak bench-threads test-movingai-jps
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -20,7 +20,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py tests/test_jps.py
 
 # Peers of the benchmark (bench extra); run by hand, results in bench/results/.
 bench: $(STAMP)
@@ -28,6 +28,12 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+	cd bench/js && npm ci --silent
+	$(BIN)/python bench/jps.py
+
+# jps and jps_plus on every Moving AI scenario (make test checks every 10th).
+test-movingai-jps: $(STAMP)
+	GRIDNAV_MOVINGAI=all $(BIN)/python -m pytest -q tests/test_jps_movingai.py
 
 # Mutation testing of the core modules (mutate extra; cosmic-ray, kernels interpreted); run by hand,
 # not in CI; results in mutation/results/. MUTATE_ARGS="--sample 0.25" runs a seeded quarter.
