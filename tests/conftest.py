@@ -44,6 +44,25 @@ def require_shared_data(*parts: str) -> Path:
     return path
 
 
+def published_tolerance(scenario) -> float:
+    """How far a correct length may lie from a Moving AI scenario's published optimum.
+
+    An optimal length is ``a + b * sqrt(2)`` for integers ``a`` (straight steps) and ``b``
+    (diagonals), an integer only when ``b = 0``; the files print non-integers with at least 6
+    significant digits, which on these maps never rounds one to an integer. So an optimum
+    printed as an integer is exact, up to the float sum of its steps; any other is as precise as
+    its printed digits (:attr:`gridnav.Scenario.length_tolerance`).
+    """
+    if printed_as_integer(scenario):
+        return 1e-9 * max(1.0, scenario.optimal_length)
+    return scenario.length_tolerance
+
+
+def printed_as_integer(scenario) -> bool:
+    """Whether the scenario file printed the optimal length without decimals (gridnav reads that as +-0.5)."""
+    return scenario.length_tolerance == 0.5 and scenario.optimal_length == int(scenario.optimal_length)
+
+
 # The oracle subset that ships with the tests (three Moving AI maps with their scenarios, the Nav2
 # depot map), and the example maps that ship in the package (arena, a maze, the TurtleBot3 world).
 TEST_DATA = ROOT / "tests" / "data"
