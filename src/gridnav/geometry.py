@@ -16,6 +16,17 @@ True
 >>> blocked = np.zeros((3, 3), dtype=bool); blocked[1, 1] = True
 >>> line_of_sight(blocked, (0, 0), (2, 2), "always"), line_of_sight(blocked, (0, 0), (0, 2), "never")
 (False, True)
+
+Grid corners (``nodes="corners"``, the any-angle benchmarks' convention) are
+numbered ``(i, j)`` for ``0 <= i <= rows``, ``0 <= j <= cols``: vertex
+``(i, j)`` is the top-left corner of cell ``(i, j)``, the point ``(i - 0.5,
+j - 0.5)`` above (:func:`vertex_point`). Lengths are the same in either
+numbering, so :func:`path_length` measures a polyline of vertices as it is.
+
+>>> vertex_line_of_sight(blocked, (1, 0), (1, 3)), vertex_line_of_sight(blocked, (0, 0), (3, 3))
+(True, False)
+>>> segment_cost(blocked, (0, 0), (0, 2), "centers", cost=np.full((3, 3), 2.0))
+4.0
 """
 
 from __future__ import annotations
@@ -35,7 +46,16 @@ __all__ = [
     "line_cells",
     "line_of_sight",
     "segment_cells",
+    "NODES",
+    "vertex_point",
+    "vertex_line_of_sight",
+    "vertex_blocked",
+    "vertex_pinched",
+    "segment_cost",
 ]
+
+# Where a planner's nodes are: cell centres, or grid corners (vertices).
+NODES = ("centers", "corners")
 
 
 def king_length(orthogonal: int, diagonal: int) -> float:
@@ -186,3 +206,179 @@ def segment_cells(a: Sequence[float], b: Sequence[float], shape: tuple[int, int]
         last = min(math.floor(r_hi + 0.5), row_last)
         cells.extend((row, k) for row in range(int(first), int(last) + 1))
     return np.array(cells, dtype=np.int64).reshape(-1, 2)
+
+
+# ----------------------------------------------------------------------- corners and costs
+def vertex_point(vertex: Sequence[int]) -> tuple[float, float]:
+    """The continuous ``(row, col)`` point of grid corner ``(i, j)``: the top-left corner of cell ``(i, j)``.
+
+    >>> vertex_point((0, 0)), vertex_point((2, 3))
+    ((-0.5, -0.5), (1.5, 2.5))
+    """
+    return float(vertex[0]) - 0.5, float(vertex[1]) - 0.5
+
+
+def _padded_blocked(blocked: np.ndarray) -> np.ndarray:
+    padded = np.ones((blocked.shape[0] + 2, blocked.shape[1] + 2), dtype=bool)
+    padded[1:-1, 1:-1] = blocked
+    return padded
+
+
+def vertex_blocked(blocked: np.ndarray) -> np.ndarray:
+    """``(rows + 1, cols + 1)`` bool: the corners with no free cell around them (off-map cells count as blocked).
+
+    Such a corner cannot be a start or goal with ``nodes="corners"``.
+    """
+    p = _padded_blocked(np.asarray(blocked, dtype=bool))
+    return p[:-1, :-1] & p[:-1, 1:] & p[1:, :-1] & p[1:, 1:]
+
+
+def vertex_pinched(blocked: np.ndarray) -> np.ndarray:
+    """``(rows + 1, cols + 1)`` bool: the corners where two diagonally opposite cells are blocked.
+
+    The any-angle rule never lets a path pass through such a point (two
+    blocked cells touching only at a corner; off-map cells count as blocked);
+    it may only start or end there.
+    """
+    p = _padded_blocked(np.asarray(blocked, dtype=bool))
+    nw, ne, sw, se = p[:-1, :-1], p[:-1, 1:], p[1:, :-1], p[1:, 1:]
+    return (nw & se) | (ne & sw)
+
+
+def _cell_blocked(blocked: np.ndarray, r: int, c: int) -> bool:
+    rows, cols = blocked.shape
+    return not (0 <= r < rows and 0 <= c < cols) or bool(blocked[r, c])
+
+
+def _walk(blocked: np.ndarray, a: Sequence[int], b: Sequence[int], nodes: str, corner_cutting: str,
+          cost: np.ndarray | None) -> float | None:
+    """The cost of the segment ``a`` -> ``b`` (its length without ``cost``), or None without line of sight.
+
+    Exact cell walk in doubled integer coordinates (a cell spans ``[2r, 2r + 2]``,
+    a centre is odd, a corner even); the cost is ``length * sum(share * cost)``
+    over the cells entered, in the order the segment meets them, or, for a
+    segment along a grid line, the sum over its unit edges of the cheaper free
+    cell beside each edge. The compiled kernels restate this function
+    operation for operation (``gridnav._kernels.sight``).
+    """
+    corners = nodes == "corners"
+    if corners:
+        p0r, p0c, p1r, p1c = 2 * int(a[0]), 2 * int(a[1]), 2 * int(b[0]), 2 * int(b[1])
+    else:
+        p0r, p0c, p1r, p1c = 2 * int(a[0]) + 1, 2 * int(a[1]) + 1, 2 * int(b[0]) + 1, 2 * int(b[1]) + 1
+        if _cell_blocked(blocked, int(a[0]), int(a[1])):
+            return None
+    dr, dc = p1r - p0r, p1c - p0c
+    length = math.sqrt(float((dr // 2) * (dr // 2) + (dc // 2) * (dc // 2)))
+    if dr == 0 and dc == 0:
+        return 0.0
+    s_r = 1 if dr > 0 else -1
+    s_c = 1 if dc > 0 else -1
+    n_r, n_c = abs(dr), abs(dc)
+    if corners and (dr == 0 or dc == 0):  # along a grid line: unit edges and the corners between them
+        i, j = p0r // 2, p0c // 2
+        total = 0.0
+        for k in range(max(n_r, n_c) // 2):
+            if dr == 0:
+                c = j + k * s_c + (0 if s_c > 0 else -1)  # the column of the cells beside this edge
+                side1, side2 = (i - 1, c), (i, c)
+            else:
+                r = i + k * s_r + (0 if s_r > 0 else -1)
+                side1, side2 = (r, j - 1), (r, j)
+            free1 = not _cell_blocked(blocked, *side1)
+            free2 = not _cell_blocked(blocked, *side2)
+            if not (free1 or free2):
+                return None
+            if k > 0:  # the corner at the start of this edge is passed through
+                vi, vj = (i, j + k * s_c) if dr == 0 else (i + k * s_r, j)
+                nw, ne = _cell_blocked(blocked, vi - 1, vj - 1), _cell_blocked(blocked, vi - 1, vj)
+                sw, se = _cell_blocked(blocked, vi, vj - 1), _cell_blocked(blocked, vi, vj)
+                if (nw and se) or (ne and sw):
+                    return None
+            if cost is not None:
+                c1 = float(cost[side1]) if free1 else math.inf
+                c2 = float(cost[side2]) if free2 else math.inf
+                total += c1 if c1 <= c2 else c2
+        return total if cost is not None else length
+    # The first cell the segment enters, and its distance (doubled units) to the next grid line per axis.
+    row = (p0r - 1) // 2 if p0r % 2 else (p0r // 2 if s_r > 0 else p0r // 2 - 1)
+    col = (p0c - 1) // 2 if p0c % 2 else (p0c // 2 if s_c > 0 else p0c // 2 - 1)
+    num_r = 1 if p0r % 2 else 2
+    num_c = 1 if p0c % 2 else 2
+    # A crossing of a row line is at t = num_r / n_r, of a column line at num_c / n_c.
+    rule = "one" if corners else corner_cutting
+    t_prev = 0.0
+    total = 0.0
+    while True:
+        if _cell_blocked(blocked, row, col):
+            return None
+        more_r = n_r > 0 and num_r < n_r
+        more_c = n_c > 0 and num_c < n_c
+        if not (more_r or more_c):
+            if cost is not None:
+                total += (1.0 - t_prev) * float(cost[row, col])
+            break
+        if more_r and more_c and num_r * n_c == num_c * n_r:  # through a corner point
+            if not diagonal_allowed(not _cell_blocked(blocked, row + s_r, col),
+                                    not _cell_blocked(blocked, row, col + s_c), rule):
+                return None
+            t = num_r / n_r
+            if cost is not None:
+                total += (t - t_prev) * float(cost[row, col])
+            row += s_r
+            col += s_c
+            num_r += 2
+            num_c += 2
+        elif more_r and (not more_c or num_r * n_c < num_c * n_r):
+            t = num_r / n_r
+            if cost is not None:
+                total += (t - t_prev) * float(cost[row, col])
+            row += s_r
+            num_r += 2
+        else:
+            t = num_c / n_c
+            if cost is not None:
+                total += (t - t_prev) * float(cost[row, col])
+            col += s_c
+            num_c += 2
+        t_prev = t
+    return length * total if cost is not None else length
+
+
+def vertex_line_of_sight(blocked: np.ndarray, a: Sequence[int], b: Sequence[int]) -> bool:
+    """Whether the segment between grid corners ``a`` and ``b`` is a legal any-angle move.
+
+    The rule of the any-angle benchmarks (the one Anya's optimal lengths are
+    published under; off-map cells count as blocked): the segment never
+    enters a blocked cell's interior, never runs along an edge with blocked
+    cells on both sides, and never passes through a point where two blocked
+    cells touch only at a corner. It may run along obstacle edges and touch
+    obstacle corners. ``a`` and ``b`` themselves are the ends, not passed
+    through.
+    """
+    return _walk(np.asarray(blocked), a, b, "corners", "never", None) is not None
+
+
+def segment_cost(blocked: np.ndarray, a: Sequence[int], b: Sequence[int], nodes: str = "centers",
+                 corner_cutting: str = "never", cost: np.ndarray | None = None) -> float:
+    """The cost of the straight move from node ``a`` to ``b``; ``inf`` without line of sight.
+
+    Without ``cost`` it is the Euclidean length. With a cost array it is the
+    integral of the cell cost along the segment: its length inside each cell
+    times that cell's cost, exact per traversed cell (so a diagonal pays for
+    every cell it crosses, per metre); along a grid line (corner nodes only)
+    each unit edge costs the cheaper of the free cells beside it. Line of
+    sight is :func:`line_of_sight` for ``nodes="centers"`` (with
+    ``corner_cutting``) and :func:`vertex_line_of_sight` for ``"corners"``;
+    blocked cells are refused whatever their cost.
+
+    >>> free = np.zeros((1, 2), dtype=bool)
+    >>> segment_cost(free, (0, 0), (0, 1), cost=np.array([[1.0, 3.0]]))  # half a metre in each cell
+    2.0
+    """
+    if nodes not in NODES:
+        from .errors import UnknownOptionError
+
+        raise UnknownOptionError("nodes", nodes, NODES)
+    found = _walk(np.asarray(blocked), a, b, nodes, corner_cutting, cost)
+    return math.inf if found is None else found

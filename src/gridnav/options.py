@@ -63,6 +63,20 @@ def _check_backend(name: object) -> str:
     return check_backend(name)
 
 
+def _check_nodes(value: object) -> str:
+    from .geometry import NODES
+
+    if not isinstance(value, str) or value not in NODES:
+        raise UnknownOptionError("nodes", value, NODES)
+    return value
+
+
+def _node_names() -> tuple[str, ...]:
+    from .geometry import NODES
+
+    return NODES
+
+
 def _algorithm_names() -> tuple[str, ...]:
     from .registry import ALGORITHMS
 
@@ -120,6 +134,10 @@ OPTIONS: dict[str, Option] = {
         Option("time_limit_s", None, _limit("time_limit_s", integer=False),
                "Stop after this many seconds (status LIMIT_REACHED).", "--time-limit", kind=float, minimum=0,
                unit="s"),
+        Option("nodes", "centers", _check_nodes,
+               "Where an any-angle path's points are: cell centres, or grid corners (the any-angle benchmarks' "
+               "convention; start and goal are then corners, rows 0..rows and cols 0..cols).",
+               "--nodes", _node_names),
     )
 }
 
@@ -142,6 +160,7 @@ class PlanOptions:
     backend: str = OPTIONS["backend"].default
     max_expansions: int | None = OPTIONS["max_expansions"].default
     time_limit_s: float | None = OPTIONS["time_limit_s"].default
+    nodes: str = OPTIONS["nodes"].default
 
     def __post_init__(self) -> None:
         for option in OPTIONS.values():

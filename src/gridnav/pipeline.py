@@ -59,17 +59,20 @@ class Search(Protocol):
     def search(self, start: Cell, goal: Cell, trace: bool) -> Outcome: ...
 
 
-def run_search(impl: Search, grid: Grid, start: Cell, goal: Cell, trace: bool, algorithm: str, backend: str) -> PlanResult:
-    """Run ``impl`` on validated, in-bounds cells; return the :class:`gridnav.PlanResult`.
+def run_search(impl: Search, grid: Grid, start: Cell, goal: Cell, trace: bool, algorithm: str, backend: str,
+               blocked: np.ndarray | None = None) -> PlanResult:
+    """Run ``impl`` on validated, in-bounds nodes; return the :class:`gridnav.PlanResult`.
 
     A blocked start or goal ends the query before any search (with an empty
-    trace when one was asked for).
+    trace when one was asked for). ``blocked`` says which nodes are blocked
+    (default ``grid.blocked``; for grid corners, those no free cell touches).
     """
     began = time.perf_counter()
-    blocked = grid.blocked
+    if blocked is None:
+        blocked = grid.blocked
     if blocked[start] or blocked[goal]:
         outcome = Outcome(PlanStatus.START_BLOCKED if blocked[start] else PlanStatus.GOAL_BLOCKED,
-                          trace=SearchTrace.empty(grid.shape) if trace else None)
+                          trace=SearchTrace.empty(blocked.shape) if trace else None)
     else:
         outcome = impl.search(start, goal, trace)
     elapsed = time.perf_counter() - began

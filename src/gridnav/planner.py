@@ -13,12 +13,15 @@
 
 from __future__ import annotations
 
+import numbers
 import warnings
 from collections.abc import Sequence
 
 from .backends import choose_backend
 from .errors import GridnavWarning
-from .grid import Grid
+from .errors import InvalidRequestError, OutOfBoundsError
+from .geometry import vertex_blocked
+from .grid import Cell, Grid
 from .options import DEFAULTS as D
 from .options import PlanOptions
 from .pipeline import Search, run_search
@@ -53,6 +56,7 @@ class Planner:
         backend: str = D.backend,
         max_expansions: int | None = D.max_expansions,
         time_limit_s: float | None = D.time_limit_s,
+        nodes: str = D.nodes,
     ):
         if not isinstance(grid, Grid):
             raise TypeError(f"grid must be a gridnav.Grid, got {type(grid).__name__}; wrap arrays with gridnav.Grid(blocked)")
@@ -60,7 +64,7 @@ class Planner:
         self.options = PlanOptions(
             algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood,
             corner_cutting=corner_cutting, weight=weight, backend=backend,
-            max_expansions=max_expansions, time_limit_s=time_limit_s,
+            max_expansions=max_expansions, time_limit_s=time_limit_s, nodes=nodes,
         )
         self.spec = spec = self.options.spec
         spec.check(self.options, grid)
@@ -68,6 +72,9 @@ class Planner:
         self._impl: Search = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
         self._can_trace = spec.kernel_trace if self.backend == "numba" else spec.trace
         self._reference: Search | None = None
+        # With corner nodes a start or goal is a grid corner, unusable when no free cell touches it.
+        self._corners = self.options.nodes == "corners"
+        self._node_blocked = vertex_blocked(grid.blocked) if self._corners else grid.blocked
 
     def plan(self, start: Sequence[int], goal: Sequence[int], *, trace: bool = False) -> PlanResult:
         """Plan from ``start`` to ``goal`` (``(row, col)`` cells).
@@ -78,12 +85,14 @@ class Planner:
         an engine that cannot trace hands the query to the reference engine,
         which performs the same search, and says so with a warning.
         """
-        s = self.grid.check_cell(start, "start")
-        g = self.grid.check_cell(goal, "goal")
+        if self._corners:
+            s, g = check_vertex(self.grid, start, "start"), check_vertex(self.grid, goal, "goal")
+        else:
+            s, g = self.grid.check_cell(start, "start"), self.grid.check_cell(goal, "goal")
         impl, backend = self._impl, self.backend
         if trace and not self._can_trace:
             impl, backend = self._traceable(), "python"
-        return run_search(impl, self.grid, s, g, trace, self.options.algorithm, backend)
+        return run_search(impl, self.grid, s, g, trace, self.options.algorithm, backend, self._node_blocked)
 
     def _traceable(self) -> Search:
         if not self.spec.trace:
@@ -105,8 +114,25 @@ class Planner:
         return (
             f"Planner({self.grid!r}, algorithm={o.algorithm!r}, heuristic={o.heuristic!r}, "
             f"neighborhood={o.neighborhood}, corner_cutting={o.corner_cutting!r}, weight={o.weight}, "
-            f"backend={self.backend!r})"
+            f"backend={self.backend!r}" + (f", nodes={o.nodes!r})" if self._corners else ")")
         )
+
+
+def check_vertex(grid: Grid, vertex: object, name: str) -> Cell:
+    """Return ``vertex`` as an ``(i, j)`` grid corner of ``grid``, or raise a clear error."""
+    try:
+        i, j = vertex  # type: ignore[misc]
+        if any(isinstance(v, bool) or not isinstance(v, numbers.Integral) for v in (i, j)):
+            raise TypeError
+    except (TypeError, ValueError):
+        raise InvalidRequestError(f"{name} must be an (i, j) pair of integers (a grid corner), got {vertex!r}") from None
+    i, j = int(i), int(j)
+    if not (0 <= i <= grid.rows and 0 <= j <= grid.cols):
+        raise OutOfBoundsError(
+            f"{name} corner ({i}, {j}) is outside the {grid.rows}x{grid.cols} grid's corners "
+            f"(rows 0..{grid.rows}, cols 0..{grid.cols})"
+        )
+    return (i, j)
 
 
 def plan(
@@ -122,6 +148,7 @@ def plan(
     backend: str = D.backend,
     max_expansions: int | None = D.max_expansions,
     time_limit_s: float | None = D.time_limit_s,
+    nodes: str = D.nodes,
     trace: bool = False,
 ) -> PlanResult:
     """Plan one path on ``grid`` from ``start`` to ``goal``.
@@ -149,6 +176,12 @@ def plan(
         ``"python"``: the readable reference.
     max_expansions, time_limit_s : optional
         Stop with status ``LIMIT_REACHED``; ``None`` = no limit.
+    nodes : {"centers", "corners"}
+        Where an any-angle planner's points are (``theta_star``,
+        ``lazy_theta_star``): cell centres, or grid corners ``(i, j)``, the
+        top-left corner of cell ``(i, j)``, with ``0 <= i <= rows`` and
+        ``0 <= j <= cols`` (the any-angle benchmarks' convention; see
+        ``docs/contract.md``). Other planners support centres only.
     trace : bool
         Record the search's events (:class:`gridnav.SearchTrace`).
 
@@ -160,6 +193,6 @@ def plan(
     planner = Planner(
         grid, algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood,
         corner_cutting=corner_cutting, weight=weight, backend=backend,
-        max_expansions=max_expansions, time_limit_s=time_limit_s,
+        max_expansions=max_expansions, time_limit_s=time_limit_s, nodes=nodes,
     )
     return planner.plan(start, goal, trace=trace)

@@ -77,6 +77,11 @@ class AlgorithmSpec:
         Whether the reference, and the kernel, can record a trace.
     stateful : bool
         Whether it keeps state between queries (a replanner).
+    nodes : tuple
+        The values of ``nodes`` it supports: ``"centers"`` (cell centres, every
+        planner) and ``"corners"`` (grid corners, any-angle planners). With
+        corners the any-angle rule of :func:`gridnav.geometry.vertex_line_of_sight`
+        replaces the corner rule, so ``corner_cutting`` must stay ``"never"``.
     """
 
     name: str
@@ -93,6 +98,7 @@ class AlgorithmSpec:
     trace: bool = True
     kernel_trace: bool = True
     stateful: bool = False
+    nodes: tuple[str, ...] = ("centers",)
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -113,6 +119,17 @@ class AlgorithmSpec:
             raise InvalidRequestError(
                 f"algorithm {self.name!r} supports corner_cutting {_either(self.corner_rules, quote=True)}, "
                 f"got {options.corner_cutting!r}"
+            )
+        if options.nodes not in self.nodes:
+            others = ", ".join(s.name for s in ALGORITHMS.values() if options.nodes in s.nodes)
+            raise InvalidRequestError(
+                f"algorithm {self.name!r} supports nodes {_either(self.nodes, quote=True)}, got {options.nodes!r}"
+                + (f"; {options.nodes!r} is supported by {others}" if others else "")
+            )
+        if options.nodes == "corners" and options.corner_cutting != "never":
+            raise InvalidRequestError(
+                f"nodes='corners' has its own any-angle rule (a path never squeezes between two blocked cells "
+                f"that touch at a corner), so corner_cutting must stay 'never', got {options.corner_cutting!r}"
             )
         if grid is not None and grid.cost is not None and not self.cell_costs:
             uniform = ", ".join(s.name for s in ALGORITHMS.values() if s.cell_costs)
@@ -218,4 +235,20 @@ register_algorithm(AlgorithmSpec(
     "bfs", "breadth-first search: fewest steps, step lengths and costs ignored",
     reference="gridnav.search.breadth_first:BreadthFirst", kernel="gridnav._kernels.breadth_first:BreadthFirstKernel",
     uses_heuristic=False, optimality="fewest_steps",
+))
+register_algorithm(AlgorithmSpec(
+    "theta_star", "Theta*: any-angle A* that links each node to its parent's parent in line of sight "
+    "(a valid polyline, never shorter than the true shortest path, not optimal)",
+    reference="gridnav.search.theta_star:ThetaStar", kernel="gridnav._kernels.theta_star:ThetaStarKernel",
+    neighborhoods=(8,), uses_heuristic=False, path_kind="polyline", optimality="none", nodes=("centers", "corners"),
+    notes="h is the Euclidean distance times the minimum cell cost; on cost grids a segment costs the integral "
+          "of the cell cost along it, and the cheaper of the straight and the stepped link is kept",
+))
+register_algorithm(AlgorithmSpec(
+    "lazy_theta_star", "Lazy Theta*: Theta* that checks line of sight when a node is expanded, not relaxed "
+    "(a valid polyline, never shorter than the true shortest path, not optimal)",
+    reference="gridnav.search.theta_star:LazyThetaStar", kernel="gridnav._kernels.theta_star:LazyThetaStarKernel",
+    neighborhoods=(8,), uses_heuristic=False, path_kind="polyline", optimality="none", nodes=("centers", "corners"),
+    notes="on cost grids pricing a segment walks its cells anyway, so it checks line of sight when it relaxes, "
+          "as Theta* does",
 ))

@@ -1,0 +1,167 @@
+"""Line of sight and segment costs for compiled searches.
+
+:func:`segment` restates :func:`gridnav.geometry._walk` operation for operation
+(the same integer walk, the same floating-point sums in the same order), so a
+kernel prices a segment to the last bit as the reference does. The map is the
+padded cell map of :mod:`gridnav._kernels.engine` flattened: cell ``(r, c)`` is
+``(r + 1) * width + (c + 1)`` with ``width = cols + 2``, and the ring is
+blocked, so no bounds checks are needed for any segment between nodes on the
+map (a corner's cells are rows and columns ``-1 .. rows``, all inside the
+padding).
+
+Points are given as node coordinates: a cell centre ``(r, c)`` with
+``corners = False``, a grid corner ``(i, j)`` (the top-left corner of cell
+``(i, j)``) with ``corners = True``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import njit
+
+__all__ = ["segment", "NO_SIGHT", "RULE_NEVER", "RULE_ONE", "RULE_ALWAYS"]
+
+NO_SIGHT = -1.0
+# Corner rule codes, as neighborhoods.CORNER_RULES.
+RULE_NEVER = 0
+RULE_ONE = 1
+RULE_ALWAYS = 2
+
+
+@njit(cache=True, inline="always")
+def _blocked(blocked, width, r, c):
+    return blocked[(r + 1) * width + (c + 1)] != 0
+
+
+@njit(cache=True, inline="always")
+def _cost(cost, width, r, c):
+    return cost[(r + 1) * width + (c + 1)]
+
+
+@njit(cache=True)
+def segment(blocked, cost, width, corners, rule, has_cost, ar, ac, br, bc):
+    """The cost of the segment from node ``(ar, ac)`` to ``(br, bc)``, or ``NO_SIGHT`` (-1.0).
+
+    Without ``has_cost`` the cost is the Euclidean length. ``rule`` is the
+    corner rule code for cell centres; corners follow the any-angle rule.
+    """
+    if corners:
+        p0r = 2 * ar
+        p0c = 2 * ac
+        p1r = 2 * br
+        p1c = 2 * bc
+    else:
+        p0r = 2 * ar + 1
+        p0c = 2 * ac + 1
+        p1r = 2 * br + 1
+        p1c = 2 * bc + 1
+        if _blocked(blocked, width, ar, ac):
+            return NO_SIGHT
+    dr = p1r - p0r
+    dc = p1c - p0c
+    hr = dr // 2
+    hc = dc // 2
+    length = math.sqrt(float(hr * hr + hc * hc))
+    if dr == 0 and dc == 0:
+        return 0.0
+    s_r = 1 if dr > 0 else -1
+    s_c = 1 if dc > 0 else -1
+    n_r = abs(dr)
+    n_c = abs(dc)
+    if corners and (dr == 0 or dc == 0):
+        # Along a grid line: every unit edge needs a free cell beside it, and no corner
+        # passed through may have two blocked cells touching diagonally.
+        i = p0r // 2
+        j = p0c // 2
+        total = 0.0
+        edges = max(n_r, n_c) // 2
+        for k in range(edges):
+            if dr == 0:
+                c = j + k * s_c + (0 if s_c > 0 else -1)
+                r1 = i - 1
+                c1 = c
+                r2 = i
+                c2 = c
+            else:
+                r = i + k * s_r + (0 if s_r > 0 else -1)
+                r1 = r
+                c1 = j - 1
+                r2 = r
+                c2 = j
+            free1 = not _blocked(blocked, width, r1, c1)
+            free2 = not _blocked(blocked, width, r2, c2)
+            if not (free1 or free2):
+                return NO_SIGHT
+            if k > 0:
+                if dr == 0:
+                    vi = i
+                    vj = j + k * s_c
+                else:
+                    vi = i + k * s_r
+                    vj = j
+                nw = _blocked(blocked, width, vi - 1, vj - 1)
+                ne = _blocked(blocked, width, vi - 1, vj)
+                sw = _blocked(blocked, width, vi, vj - 1)
+                se = _blocked(blocked, width, vi, vj)
+                if (nw and se) or (ne and sw):
+                    return NO_SIGHT
+            if has_cost:
+                x1 = _cost(cost, width, r1, c1) if free1 else math.inf
+                x2 = _cost(cost, width, r2, c2) if free2 else math.inf
+                total += x1 if x1 <= x2 else x2
+        return total if has_cost else length
+    if p0r % 2 != 0:
+        row = (p0r - 1) // 2
+        num_r = 1
+    else:
+        row = p0r // 2 if s_r > 0 else p0r // 2 - 1
+        num_r = 2
+    if p0c % 2 != 0:
+        col = (p0c - 1) // 2
+        num_c = 1
+    else:
+        col = p0c // 2 if s_c > 0 else p0c // 2 - 1
+        num_c = 2
+    corner_rule = RULE_ONE if corners else rule
+    t_prev = 0.0
+    total = 0.0
+    while True:
+        if _blocked(blocked, width, row, col):
+            return NO_SIGHT
+        more_r = n_r > 0 and num_r < n_r
+        more_c = n_c > 0 and num_c < n_c
+        if not (more_r or more_c):
+            if has_cost:
+                total += (1.0 - t_prev) * _cost(cost, width, row, col)
+            break
+        if more_r and more_c and num_r * n_c == num_c * n_r:
+            side_row_free = not _blocked(blocked, width, row + s_r, col)
+            side_col_free = not _blocked(blocked, width, row, col + s_c)
+            if corner_rule == RULE_NEVER:
+                if not (side_row_free and side_col_free):
+                    return NO_SIGHT
+            elif corner_rule == RULE_ONE:
+                if not (side_row_free or side_col_free):
+                    return NO_SIGHT
+            t = num_r / n_r
+            if has_cost:
+                total += (t - t_prev) * _cost(cost, width, row, col)
+            row += s_r
+            col += s_c
+            num_r += 2
+            num_c += 2
+        elif more_r and (not more_c or num_r * n_c < num_c * n_r):
+            t = num_r / n_r
+            if has_cost:
+                total += (t - t_prev) * _cost(cost, width, row, col)
+            row += s_r
+            num_r += 2
+        else:
+            t = num_c / n_c
+            if has_cost:
+                total += (t - t_prev) * _cost(cost, width, row, col)
+            col += s_c
+            num_c += 2
+        t_prev = t
+    return length * total if has_cost else length
