@@ -155,3 +155,167 @@ def check_polyline(blocked, path, start, goal, corner_cutting, cost=None) -> flo
                     need = {"never": 2, "one": 1, "always": 0}[corner_cutting]
                     assert free >= need, f"segment {a} -> {b} squeezes past a corner at ({pr}, {pc})"
     return total
+
+
+# ------------------------------------------------------------------ any-angle: exact geometry
+# Points in doubled integer coordinates: cell (r, c) is the open square (2r, 2r + 2) x (2c, 2c + 2),
+# a cell centre (r, c) is the point (2r + 1, 2c + 1), a grid corner (i, j) the point (2i, 2j).
+
+def doubled(node, nodes):
+    """A node as a point in doubled coordinates."""
+    return (2 * node[0] + 1, 2 * node[1] + 1) if nodes == "centers" else (2 * node[0], 2 * node[1])
+
+
+def _is_blocked(blocked, r, c):
+    rows, cols = blocked.shape
+    return not (0 <= r < rows and 0 <= c < cols) or bool(blocked[r, c])
+
+
+def _pinch(blocked, i, j):
+    """Two diagonally opposite cells around corner (i, j) are blocked (off-map counts as blocked)."""
+    nw, ne = _is_blocked(blocked, i - 1, j - 1), _is_blocked(blocked, i - 1, j)
+    sw, se = _is_blocked(blocked, i, j - 1), _is_blocked(blocked, i, j)
+    return (nw and se) or (ne and sw)
+
+
+def sees(blocked, p, q, pinch_ok=False):
+    """Whether the closed segment p -> q (doubled points) lies in the free space under the any-angle rule.
+
+    Free space: the closed free cells, less the edges with blocked cells on both sides and (unless
+    ``pinch_ok``) the points where two blocked cells touch diagonally. Tested by separating axes
+    on every cell near the segment, not by walking it.
+    """
+    (pr, pc), (qr, qc) = p, q
+    if (pr, pc) == (qr, qc):
+        return True
+    dr, dc = qr - pr, qc - pc
+    # 1) No blocked open square meets the segment (cells around the bounding box, off-map ones too).
+    r_lo, r_hi = min(pr, qr) // 2 - 1, max(pr, qr) // 2 + 1
+    c_lo, c_hi = min(pc, qc) // 2 - 1, max(pc, qc) // 2 + 1
+    rr, cc = np.meshgrid(np.arange(r_lo, r_hi + 1), np.arange(c_lo, c_hi + 1), indexing="ij")
+    rr, cc = rr.ravel(), cc.ravel()
+    rows, cols = blocked.shape
+    on = (rr >= 0) & (rr < rows) & (cc >= 0) & (cc < cols)
+    bad = ~on
+    bad[on] = blocked[rr[on], cc[on]]
+    rr, cc = rr[bad], cc[bad]
+    overlap = (max(pr, qr) > 2 * rr) & (min(pr, qr) < 2 * rr + 2) & (max(pc, qc) > 2 * cc) & (min(pc, qc) < 2 * cc + 2)
+    side = [dr * (2 * cc + y - pc) - dc * (2 * rr + x - pr) for x in (0, 2) for y in (0, 2)]
+    lo = np.minimum.reduce(side)
+    hi = np.maximum.reduce(side)
+    if np.any(overlap & (lo < 0) & (hi > 0)):
+        return False
+    # 2) Along a grid line: every unit edge needs a free cell beside it.
+    if dr == 0 and pr % 2 == 0:
+        i = pr // 2
+        for c in range(min(pc, qc) // 2, max(pc, qc) // 2):
+            if _is_blocked(blocked, i - 1, c) and _is_blocked(blocked, i, c):
+                return False
+    if dc == 0 and pc % 2 == 0:
+        j = pc // 2
+        for r in range(min(pr, qr) // 2, max(pr, qr) // 2):
+            if _is_blocked(blocked, r, j - 1) and _is_blocked(blocked, r, j):
+                return False
+    # 3) No pinch point strictly inside the segment.
+    if not pinch_ok:
+        k = math.gcd(abs(dr), abs(dc))
+        for s in range(1, k):
+            xr, xc = pr + dr * s // k, pc + dc * s // k
+            if xr % 2 == 0 and xc % 2 == 0 and _pinch(blocked, xr // 2, xc // 2):
+                return False
+    return True
+
+
+def shortest_any_angle(blocked, start, goal, nodes="corners", pinch_ok=False) -> float:
+    """The exact Euclidean shortest path length (in cells) between two nodes in the free space of :func:`sees`.
+
+    A shortest path bends only at obstacle corners that stick into the free space (a corner
+    with exactly one blocked cell around it; with ``pinch_ok`` also a corner where two blocked
+    cells touch diagonally), so Dijkstra on the visibility graph over those corners plus the
+    two ends is exact. Edges are kept only where the segment is tangent to the obstacle at each
+    corner end (a segment that would cut into the corner's blocked cell is never on a shortest
+    path). inf when the goal cannot be reached.
+    """
+    import heapq
+
+    blocked = np.asarray(blocked, dtype=bool)
+    rows, cols = blocked.shape
+    s, t = doubled(start, nodes), doubled(goal, nodes)
+    if s == t:
+        return 0.0
+    candidates = {}  # doubled point -> the quadrants (sign pairs) of its blocked cells
+    for i in range(rows + 1):
+        for j in range(cols + 1):
+            quads = [(qr, qc) for qr, qc, r, c in ((-1, -1, i - 1, j - 1), (-1, 1, i - 1, j), (1, -1, i, j - 1),
+                                                   (1, 1, i, j)) if _is_blocked(blocked, r, c)]
+            if len(quads) == 1 or (pinch_ok and len(quads) == 2 and quads[0][0] != quads[1][0] and quads[0][1] != quads[1][1]):
+                candidates[(2 * i, 2 * j)] = quads
+    points = [s, t] + [p for p in candidates if p not in (s, t)]
+
+    def tangent(p, d):
+        for qr, qc in candidates.get(p, ()):
+            if d[0] * qr > 0 and d[1] * qc > 0 or d[0] * qr < 0 and d[1] * qc < 0:
+                return False  # the line through p cuts into that blocked quadrant
+        return True
+
+    dist = {s: 0.0}
+    done = set()
+    heap = [(0.0, s)]
+    while heap:
+        d, p = heapq.heappop(heap)
+        if p in done:
+            continue
+        if p == t:
+            return d
+        done.add(p)
+        for q in points:
+            if q in done:
+                continue
+            v = (q[0] - p[0], q[1] - p[1])
+            if not (tangent(p, v) or p == s) or not (tangent(q, v) or q == t):
+                continue
+            nd = d + math.hypot(v[0], v[1]) / 2
+            if nd < dist.get(q, math.inf) and sees(blocked, p, q, pinch_ok):
+                dist[q] = nd
+                heapq.heappush(heap, (nd, q))
+    return math.inf
+
+
+def check_corner_polyline(blocked, path, start, goal, cost=None) -> float:
+    """Assert that ``path`` is a polyline of grid corners from start to goal under the any-angle rule; return its cost.
+
+    Every segment lies in the free space of :func:`sees`; no turning point is a pinch point.
+    A segment's cost is its length inside each cell times that cell's cost (through the open
+    squares); along a grid line each unit edge costs the cheaper free cell beside it.
+    """
+    from fractions import Fraction
+
+    path = np.asarray(path)
+    assert path.ndim == 2 and path.shape[1] == 2, path.shape
+    assert tuple(path[0]) == tuple(start) and tuple(path[-1]) == tuple(goal)
+    rows, cols = blocked.shape
+    assert ((path >= 0) & (path <= [rows, cols])).all(), path
+    for i, j in path[1:-1].tolist():
+        assert not _pinch(blocked, i, j), f"the path turns at a pinch point ({i}, {j})"
+    total = 0.0
+    half = Fraction(1, 2)
+    for a, b in zip(path[:-1].tolist(), path[1:].tolist()):
+        assert sees(blocked, doubled(a, "corners"), doubled(b, "corners")), f"segment {a} -> {b} leaves the free space"
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        if cost is None:
+            total += length
+        elif a[0] == b[0] or a[1] == b[1]:
+            for k in range(int(round(length))):
+                if a[0] == b[0]:
+                    c = min(a[1], b[1]) + k
+                    sides = [(a[0] - 1, c), (a[0], c)]
+                else:
+                    r = min(a[0], b[0]) + k
+                    sides = [(r, a[1] - 1), (r, a[1])]
+                total += min(float(cost[x]) for x in sides if not _is_blocked(blocked, *x))
+        else:
+            inside = segment_cells_exact((Fraction(a[0]) - half, Fraction(a[1]) - half),
+                                         (Fraction(b[0]) - half, Fraction(b[1]) - half))
+            for (r, c), share in inside.items():
+                total += float(share) * length * float(cost[r, c])
+    return total

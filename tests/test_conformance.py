@@ -35,7 +35,7 @@ from gridnav.pipeline import Outcome
 from gridnav.registry import ALGORITHMS, AlgorithmSpec, register_algorithm, unregister_algorithm
 
 from conftest import require_shared_data
-from oracle import check_path, check_polyline, distances_from
+from oracle import check_corner_polyline, check_path, check_polyline, distances_from, shortest_any_angle
 
 ALL_RULES = ("never", "one", "always")
 
@@ -63,18 +63,23 @@ def problems(draw, spec: AlgorithmSpec, max_side: int = 16):
             blocked[r, rng.integers(cols)] = False
     else:  # diagonal gaps everywhere: the corner rule decides most moves
         blocked = (np.add.outer(np.arange(rows), np.arange(cols)) % 2 == 1) & (rng.random((rows, cols)) < 0.7)
-    start = (draw(st.integers(0, rows - 1)), draw(st.integers(0, cols - 1)))
-    goal = draw(st.one_of(st.just(start), st.tuples(st.integers(0, rows - 1), st.integers(0, cols - 1))))
-    if draw(st.integers(0, 3)) > 0:  # mostly between free cells
-        blocked[start] = blocked[goal] = False
+    nodes = draw(st.sampled_from(spec.nodes))
+    extra = 1 if nodes == "corners" else 0  # grid corners run from 0 to rows, cols
+    start = (draw(st.integers(0, rows - 1 + extra)), draw(st.integers(0, cols - 1 + extra)))
+    goal = draw(st.one_of(st.just(start), st.tuples(st.integers(0, rows - 1 + extra), st.integers(0, cols - 1 + extra))))
+    if draw(st.integers(0, 3)) > 0:  # mostly between free cells (corners: with a free cell beside them)
+        for r, c in (start, goal):
+            blocked[min(r, rows - 1), min(c, cols - 1)] = False
     cost = None
     if spec.cell_costs and draw(st.booleans()):
         cost = draw(st.sampled_from([0.5, 1.0])) + rng.random((rows, cols)) * draw(st.sampled_from([1.0, 3.0]))
     options = {
         "algorithm": spec.name,
         "neighborhood": draw(st.sampled_from(spec.neighborhoods)),
-        "corner_cutting": draw(st.sampled_from(spec.corner_rules)),
+        "corner_cutting": "never" if nodes == "corners" else draw(st.sampled_from(spec.corner_rules)),
     }
+    if nodes != "centers":
+        options["nodes"] = nodes
     if spec.uses_heuristic:
         options["heuristic"] = draw(st.sampled_from(list(HEURISTICS)))
     if spec.uses_weight:
@@ -90,25 +95,53 @@ def expected_status(blocked, start, goal, dist) -> PlanStatus:
     return PlanStatus.FOUND if math.isfinite(dist[goal]) else PlanStatus.NO_PATH
 
 
+def corner_blocked(blocked) -> np.ndarray:
+    """The grid corners with no free cell around them (off-map cells count as blocked), computed here."""
+    rows, cols = blocked.shape
+    out = np.ones((rows + 1, cols + 1), dtype=bool)
+    for i in range(rows + 1):
+        for j in range(cols + 1):
+            for r, c in ((i - 1, j - 1), (i - 1, j), (i, j - 1), (i, j)):
+                if 0 <= r < rows and 0 <= c < cols and not blocked[r, c]:
+                    out[i, j] = False
+    return out
+
+
 def check_conformance(spec: AlgorithmSpec, backend: str, problem) -> gridnav.PlanResult:
     """Every promise of ``spec`` on one problem; returns the result for further checks."""
     blocked, cost, start, goal, options = problem
     grid = gridnav.Grid(blocked, cost)
     n, rule = options["neighborhood"], options["corner_cutting"]
+    corners = options.get("nodes") == "corners"
     result = gridnav.plan(grid, start, goal, backend=backend, **options)
     assert result.algorithm == spec.name and result.backend == backend
-    dist = distances_from(blocked, start, n, rule, cost) if not blocked[start] else np.full(blocked.shape, np.inf)
-    assert result.status is expected_status(blocked, start, goal, dist), (options, start, goal)
+    if corners:  # reachable where the exact any-angle shortest path is finite
+        node_blocked = corner_blocked(blocked)
+        dist = np.full(node_blocked.shape, np.inf)
+        if not node_blocked[start] and not node_blocked[goal]:
+            dist[goal] = shortest_any_angle(blocked, start, goal, "corners")
+        assert result.status is expected_status(node_blocked, start, goal, dist), (options, start, goal)
+    else:
+        dist = distances_from(blocked, start, n, rule, cost) if not blocked[start] else np.full(blocked.shape, np.inf)
+        assert result.status is expected_status(blocked, start, goal, dist), (options, start, goal)
     assert bool(result) is (result.status is PlanStatus.FOUND)
     if not result:
         assert result.path_nodes == 0 and math.isnan(result.length) and math.isnan(result.cost)
         return result
     if spec.path_kind == "cells":
         walked = check_path(blocked, result.path, start, goal, n, rule, cost)
+    elif corners:
+        walked = check_corner_polyline(blocked, result.path, start, goal, cost)
     else:
         walked = check_polyline(blocked, result.path, start, goal, rule, cost)
     assert walked == pytest.approx(result.cost, rel=1e-9, abs=1e-12)
     optimum = dist[goal]
+    if spec.path_kind == "polyline":
+        # Nothing beats the exact Euclidean shortest path (through pinch points too for "always"),
+        # times the cheapest cell on a cost grid.
+        shortest = dist[goal] if corners else shortest_any_angle(blocked, start, goal, "centers", rule == "always")
+        assert result.length >= shortest - 1e-9 * max(1.0, shortest), (options, result.path.tolist(), shortest)
+        optimum = shortest * grid.min_cost
     assert result.cost >= optimum - 1e-9 * max(1.0, optimum)  # nothing beats the optimum
     bound = spec.cost_bound(gridnav.PlanOptions(**options))
     if bound is not None:
@@ -118,7 +151,7 @@ def check_conformance(spec: AlgorithmSpec, backend: str, problem) -> gridnav.Pla
         assert result.path_nodes - 1 == steps[goal]
     if start == goal:
         assert result.path.tolist() == [list(start)] and result.length == 0.0
-    assert 1 <= result.expanded <= result.visited <= grid.free_count
+    assert 1 <= result.expanded <= result.visited <= (int((~node_blocked).sum()) if corners else grid.free_count)
     return result
 
 
@@ -148,6 +181,17 @@ def check_refusals(spec: AlgorithmSpec) -> int:
         with pytest.raises(gridnav.InvalidRequestError, match=f"supports corner_cutting '{spec.corner_rules[0]}'"):
             gridnav.Planner(grid, algorithm=spec.name, neighborhood=spec.neighborhoods[-1], corner_cutting=rule)
         tried += 1
+    if "corners" not in spec.nodes:
+        with pytest.raises(gridnav.InvalidRequestError, match="supports nodes 'centers'"):
+            gridnav.Planner(grid, algorithm=spec.name, neighborhood=spec.neighborhoods[-1],
+                            corner_cutting=spec.corner_rules[0], nodes="corners")
+        tried += 1
+    else:
+        for rule in set(ALL_RULES) - {"never"}:
+            with pytest.raises(gridnav.InvalidRequestError, match="corner_cutting must stay 'never'"):
+                gridnav.Planner(grid, algorithm=spec.name, neighborhood=spec.neighborhoods[-1], corner_cutting=rule,
+                                nodes="corners")
+            tried += 1
     if not spec.cell_costs:
         costly = gridnav.Grid(np.zeros((3, 3), dtype=bool), np.ones((3, 3)))
         with pytest.raises(gridnav.InvalidRequestError, match="uniform-cost grids only"):
@@ -212,11 +256,12 @@ def test_moving_ai_sample_meets_the_published_optima(name, backend):
             assert result, (scen, s.line)
             if spec.path_kind == "cells":
                 check_path(grid.blocked, result.path, s.start, s.goal, 8, "never")
-            else:
+                assert result.length >= s.optimal_length - s.length_tolerance, (scen, s.line)
+            else:  # any-angle: the published optima are 8-neighbour lengths, which it may beat
                 check_polyline(grid.blocked, result.path, s.start, s.goal, "never")
+                assert result.length >= math.dist(s.start, s.goal) - 1e-9, (scen, s.line)
             if bound is not None:
                 assert result.length <= bound * s.optimal_length + s.length_tolerance, (scen, s.line)
-            assert result.length >= s.optimal_length - s.length_tolerance, (scen, s.line)
             checked += 1
     assert checked > 100
 
@@ -269,7 +314,7 @@ def toy():
 def test_a_toy_algorithm_registered_alone_is_validated_run_and_checked(toy):
     grid = gridnav.Grid(np.zeros((4, 4), dtype=bool))
     # Validated from its declaration: 8 neighbours, corner cutting and costs are refused.
-    assert check_refusals(toy) == 4  # neighbourhood 8, corner rules 'one' and 'always', cell costs
+    assert check_refusals(toy) == 5  # neighbourhood 8, corner rules 'one' and 'always', corner nodes, cell costs
     with pytest.raises(gridnav.InvalidRequestError, match="has no compiled kernel"):
         gridnav.Planner(grid, algorithm=toy.name, neighborhood=4, backend="numba")
     with pytest.raises(gridnav.InvalidRequestError, match="cannot record a trace"):
