@@ -26,6 +26,7 @@ from .planner import Planner, plan
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
+from .smoothing import shortcut, smooth_path
 
 __version__ = "0.1.0"
 
@@ -55,4 +56,6 @@ __all__ = [
     "plan_world",
     "WorldPlanner",
     "WorldPlan",
+    "shortcut",
+    "smooth_path",
 ]

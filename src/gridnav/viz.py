@@ -37,6 +37,7 @@ COLORS = {
     "expanded": "#8fd18a",
     "unknown": "#9e9e9e",
     "path": "#e00000",
+    "smoothed": "#1f5fd0",
     "start": "#e00000",
     "goal": "#00a000",
     "grid_line": "#b0b0b0",
@@ -62,7 +63,7 @@ def _cell_image(grid: Grid, result: PlanResult | None, show_search: bool) -> np.
     image = np.ones(grid.shape + (3,))
     if grid.unknown is not None:
         image[grid.unknown] = to_rgb(COLORS["unknown"])
-    if result is not None and show_search and result.trace is not None:
+    if result is not None and show_search and result.trace is not None and result.trace.shape == grid.shape:
         seen = result.trace.reached
         image[seen] = to_rgb(COLORS["visited"])
         if len(result.trace.order):
@@ -82,12 +83,16 @@ def plot_plan(
     show_search: bool = True,
     grid_lines: bool | None = None,
     title: str | None = None,
+    smoothed: np.ndarray | None = None,
 ) -> "Axes":
     """Draw the map, the searched cells (when the result has a trace) and the path.
 
     ``start`` and ``goal`` default to the ends of the path. Grid lines are drawn
-    on maps up to 64 cells across unless ``grid_lines`` says otherwise.
-    Returns the Axes.
+    on maps up to 64 cells across unless ``grid_lines`` says otherwise. A path
+    of grid corners (an any-angle plan with ``nodes="corners"``) is drawn on the
+    cell corners, its searched corners as dots. ``smoothed`` (points from
+    :func:`gridnav.smoothing.smooth_path`, cell centres at integers) is drawn
+    over the path as a blue line. Returns the Axes.
     """
     plt = _pyplot()
     if ax is None:
@@ -102,16 +107,24 @@ def plot_plan(
         ax.grid(which="minor", color=COLORS["grid_line"], linewidth=0.5)
         ax.tick_params(which="minor", length=0)
     path = result.path if result is not None else np.zeros((0, 2))
+    shift = 0.5 if result is not None and result.extras.get("nodes") == "corners" else 0.0
+    if shift and show_search and result.trace is not None and len(result.trace.order):
+        order = result.trace.order
+        ax.plot(order[:, 1] - shift, order[:, 0] - shift, linestyle="none", marker=".", markersize=3,
+                color=COLORS["expanded"], markeredgecolor="#5a9a5a")
     if len(path):
         marker = "o" if len(path) <= 200 else None
-        ax.plot(path[:, 1], path[:, 0], color=COLORS["path"], marker=marker, markersize=4, linewidth=1.5)
+        ax.plot(path[:, 1] - shift, path[:, 0] - shift, color=COLORS["path"], marker=marker, markersize=4,
+                linewidth=1.5)
         start = start if start is not None else tuple(path[0])
         goal = goal if goal is not None else tuple(path[-1])
+    if smoothed is not None and len(smoothed):
+        ax.plot(smoothed[:, 1], smoothed[:, 0], color=COLORS["smoothed"], linewidth=2.0)
     star = max(6.0, min(16.0, 160.0 / max(grid.shape) ** 0.5))
     if start is not None:
-        ax.plot(start[1], start[0], marker="*", color=COLORS["start"], markersize=star, markeredgecolor="black", linestyle="none")
+        ax.plot(start[1] - shift, start[0] - shift, marker="*", color=COLORS["start"], markersize=star, markeredgecolor="black", linestyle="none")
     if goal is not None:
-        ax.plot(goal[1], goal[0], marker="*", color=COLORS["goal"], markersize=star, markeredgecolor="black", linestyle="none")
+        ax.plot(goal[1] - shift, goal[0] - shift, marker="*", color=COLORS["goal"], markersize=star, markeredgecolor="black", linestyle="none")
     ax.set_xlim(-0.5, grid.cols - 0.5)
     ax.set_ylim(grid.rows - 0.5, -0.5)
     ax.set_aspect("equal")

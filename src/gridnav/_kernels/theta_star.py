@@ -375,9 +375,10 @@ class ThetaStarKernel(KernelSearch):
         expanded, visited = int(ints[T_EXPANDED]), int(ints[T_VISITED])
         if status != FOUND:
             kind = {NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}[status]
-            return Outcome(kind, expanded=expanded, visited=visited, trace=events)
+            return Outcome(kind, expanded=expanded, visited=visited, trace=events, extras={"nodes": self.options.nodes})
         path = _polyline(ws.parent, goal_index, self.node_width)
-        return Outcome(PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events)
+        return Outcome(PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events,
+                       extras={"nodes": self.options.nodes})
 
     def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
         while True:

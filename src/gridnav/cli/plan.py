@@ -33,6 +33,12 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image plan [default: blocked].")
 @click.option("--simplify", is_flag=True, help="Keep only the turns and the ends as waypoints.")
+@click.option("--smooth", is_flag=True,
+              help="Shortcut the path (line of sight) and round its corners, keeping --clearance from obstacles; "
+                   "never longer, never through a blocked or unknown cell.")
+@click.option("--clearance", type=click.FloatRange(min=0), default=None,
+              help="With --smooth: metres (with --start-xy) or cells the smoothed path keeps from blocked and "
+                   "unknown cells [default: the robot radius in metres; 0 cells].")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -40,7 +46,8 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
                    ".yaml nav_msgs/Path).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
 def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
-                 inflation_radius, cost_scaling, unknown, simplify, as_json, out, plot, **plan_options) -> int:
+                 inflation_radius, cost_scaling, unknown, simplify, smooth, clearance, as_json, out, plot,
+                 **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
     from ..io import load_map
     from ..io.atomic import atomic_write_text
@@ -56,6 +63,8 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
             raise click.UsageError(f"Missing option '{missing}' (it goes with {present})")
     if not (cell_form or world_form):
         raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
+    if clearance is not None and not smooth:
+        raise click.UsageError("--clearance applies to --smooth; add --smooth")
     robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
                      "--inflation-radius": inflation_radius}
     if world_form:
@@ -66,7 +75,7 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
         check_writable(out, "--out")
         check_writable(plot, "--plot")
         return _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, unknown, simplify, as_json, out, plot, plan_options)
+                           cost_scaling, unknown, simplify, smooth, clearance, as_json, out, plot, plan_options)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         raise click.UsageError(f"{', '.join(given)} apply to --start-xy/--goal-xy (metres), not to cells")
@@ -77,30 +86,45 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
+    smoothed = None
+    if smooth and result:
+        from ..geometry import path_length
+        from ..smoothing import shortcut, smooth_path
+
+        o = planner.options
+        pulled = shortcut(grid, result.path, nodes=o.nodes, corner_cutting=o.corner_cutting)
+        smoothed = smooth_path(grid, pulled, clearance=0.0 if clearance is None else clearance, nodes=o.nodes)
+        record["smoothed"] = {"path": smoothed.tolist(), "length": path_length(smoothed),
+                              "clearance": 0.0 if clearance is None else clearance}
     if as_json:
         click.echo(json.dumps(record))
     else:
         click.echo(_summary(result))
+        if smoothed is not None:
+            click.echo(f"smoothed    {record['smoothed']['length']:.6g} long, {len(smoothed)} points")
     if out is not None:
         atomic_write_text(out, json.dumps(record, indent=2) + "\n")
     if plot is not None:
         from ..viz import plot_plan, save_figure
 
         o = planner.options
-        title = f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours: {result.status.value}"
-        save_figure(plot_plan(grid, result, start=start, goal=goal, title=title), plot)
+        if o.spec.path_kind == "polyline":
+            title = f"{o.algorithm}, {o.nodes}: {result.status.value}"
+        else:
+            title = f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours: {result.status.value}"
+        save_figure(plot_plan(grid, result, start=start, goal=goal, title=title, smoothed=smoothed), plot)
     return EXIT_OK if result else EXIT_NO_PATH
 
 
 def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, unknown, simplify, as_json, out, plot, plan_options) -> int:
+                cost_scaling, unknown, simplify, smooth, clearance, as_json, out, plot, plan_options) -> int:
     from ..robot import WorldPlanner
     from ..io.atomic import atomic_write_text
 
     planner = WorldPlanner(map_path, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
-                         simplify=simplify)
+                         simplify=simplify, smooth=smooth, clearance_m=clearance)
     record = route.to_dict()
     if as_json:
         click.echo(json.dumps(record))

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..grid import Grid
 
-__all__ = ["simplify_path", "path_to_world"]
+__all__ = ["simplify_path", "path_to_world", "points_to_world"]
 
 
 def simplify_path(path: np.ndarray) -> np.ndarray:
@@ -33,3 +33,13 @@ def path_to_world(grid: Grid, path: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+
+
+def points_to_world(grid: Grid, points: np.ndarray) -> np.ndarray:
+    """Continuous ``(row, col)`` points (cell centres at integers, e.g. a smoothed path) -> ``(x, y)`` metres."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    res = grid.resolution
+    if res is None:
+        grid.cell_to_world(0, 0)  # raises, naming the fix
+    ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    return np.column_stack([ox + (points[:, 1] + 0.5) * res, oy + (grid.rows - points[:, 0] - 0.5) * res])

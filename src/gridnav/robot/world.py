@@ -25,7 +25,7 @@ from ..planner import Planner
 from ..result import PlanResult, PlanStatus
 from .connectivity import free_labels
 from .costmap import DEFAULT_COST_SCALING, DEFAULT_COST_WEIGHT, check_metres, inflate
-from .postprocess import path_to_world, simplify_path
+from .postprocess import path_to_world, points_to_world, simplify_path
 
 __all__ = ["WorldPlan", "WorldPlanner", "plan_world", "segment_cells", "world_to_grid_point"]
 
@@ -94,10 +94,12 @@ class WorldPlan:
         The grid plan on the inflated grid.
     waypoints : ndarray, shape (N, 2)
         ``(x, y)`` in metres of the path's cell centres, start first (only the
-        turns and the ends with ``simplify=True``); empty without a path.
+        turns and the ends with ``simplify=True``; the smoothed points with
+        ``smooth=True``); empty without a path.
     length_m : float
         Path length in metres (``nan`` without a path); the same with or without
-        simplification, since only collinear points are dropped.
+        simplification, since only collinear points are dropped; the smoothed
+        path's length with ``smooth=True`` (never longer than the plan's).
     grid, map : Grid
         The inflated grid the plan was made on, and the grid before inflation.
     start_xy, goal_xy : (x, y)
@@ -111,6 +113,11 @@ class WorldPlan:
         Whether the goal was moved to a reachable free cell (``goal_tolerance_m``);
         ``goal_offset_m`` is the distance from the goal point to the goal cell's centre.
     robot_radius_m : float
+    smoothed : bool
+        Whether the waypoints are the shortcut and smoothed path (``smooth=True``).
+    clearance_m : float or None
+        With ``smoothed``: the clearance every new segment keeps from the map's
+        blocked and unknown cells, in metres.
     reason : str or None
         Why a start or goal could not be moved as asked, when it could not.
     """
@@ -130,6 +137,8 @@ class WorldPlan:
     goal_adjusted: bool = False
     goal_offset_m: float = 0.0
     reason: str | None = None
+    smoothed: bool = False
+    clearance_m: float | None = None
 
     def __bool__(self) -> bool:
         return bool(self.result)
@@ -150,6 +159,9 @@ class WorldPlan:
         })
         if self.reason is not None:
             record["reason"] = self.reason
+        if self.smoothed:
+            record["smoothed"] = True
+            record["clearance_m"] = self.clearance_m
         record["waypoints"] = self.waypoints.tolist()
         record["length_m"] = None if not self.result.found else float(self.length_m)
         return record
@@ -228,6 +240,11 @@ class WorldPlanner:
         self.grid = inflate(grid, robot_radius_m, inflation_radius_m=inflation_radius_m,
                             cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight)
         self.planner = Planner(self.grid, **plan_options)
+        if self.planner.options.nodes != "centers":
+            raise InvalidRequestError(
+                f"a robot plans between cell centres (the map frame's cells); nodes={self.planner.options.nodes!r} "
+                "is for grid-corner benchmarks: leave nodes at 'centers'"
+            )
         self._labels: np.ndarray | None = None
 
     def _reachable(self, cell: Cell) -> np.ndarray:
@@ -256,6 +273,8 @@ class WorldPlanner:
         goal_tolerance_m: float | None = None,
         start_escape_m: float | None = None,
         simplify: bool = False,
+        smooth: bool = False,
+        clearance_m: float | None = None,
     ) -> WorldPlan:
         """Plan from ``start_xy`` to ``goal_xy`` (map-frame metres).
 
@@ -278,8 +297,19 @@ class WorldPlanner:
         column); the result then has ``goal_adjusted`` True and ``goal_offset_m``.
 
         ``simplify=True`` keeps only the turns and the ends as waypoints.
+
+        ``smooth=True`` post-processes the plan (:mod:`gridnav.smoothing`):
+        string pulling with line of sight on the inflated grid
+        (:func:`gridnav.smoothing.shortcut`), then Chaikin corner cutting
+        (:func:`gridnav.smoothing.smooth_path`) in which every new segment
+        keeps ``clearance_m`` metres (default: the robot's radius) from the
+        map's own blocked and unknown cells, exactly measured. Neither step
+        lengthens the path or enters a blocked or unknown cell.
         """
         start_pt = _point("start_xy", start_xy)
+        clearance = check_metres("clearance_m", clearance_m, allow_none=True)
+        if clearance is not None and not smooth:
+            raise InvalidRequestError("clearance_m applies to smoothing: pass smooth=True with it")
         goal_pt = _point("goal_xy", goal_xy)
         tolerance = check_metres("goal_tolerance_m", goal_tolerance_m, allow_none=True, allow_inf=True)
         escape = check_metres("start_escape_m", start_escape_m, allow_none=True, allow_inf=True)
@@ -315,14 +345,25 @@ class WorldPlanner:
 
         # 3) Plan on the inflated grid with the core planner.
         result = self.planner.plan(start, goal)
-        path = simplify_path(result.path) if simplify else result.path
-        waypoints = path_to_world(grid, path)
         length_m = float(result.length) * grid.resolution if result.found else float("nan")  # type: ignore[operator]
+        if smooth and result.found:
+            from ..geometry import path_length
+            from ..smoothing import shortcut, smooth_path
+
+            clearance = self.robot_radius_m if clearance is None else clearance
+            pulled = shortcut(grid, result.path, corner_cutting=self.planner.options.corner_cutting)
+            points = smooth_path(self.map, pulled, clearance=clearance / grid.resolution)  # type: ignore[operator]
+            waypoints = points_to_world(grid, points)
+            length_m = path_length(points) * grid.resolution  # type: ignore[operator]
+        else:
+            path = simplify_path(result.path) if simplify else result.path
+            waypoints = path_to_world(grid, path)
         return WorldPlan(
             result, waypoints, length_m, grid, self.map, start_xy=start_pt, goal_xy=goal_pt,
             start_cell=start, goal_cell=goal, robot_radius_m=self.robot_radius_m,
             start_escaped=escaped, start_moved_m=moved, goal_adjusted=adjusted, goal_offset_m=offset,
             reason="; ".join(reasons) if reasons else None,
+            smoothed=bool(smooth and result.found), clearance_m=clearance if smooth and result.found else None,
         )
 
 
@@ -340,6 +381,8 @@ def plan_world(
     goal_tolerance_m: float | None = None,
     start_escape_m: float | None = None,
     simplify: bool = False,
+    smooth: bool = False,
+    clearance_m: float | None = None,
     inflation_radius_m: float | None = None,
     cost_scaling_factor: float = DEFAULT_COST_SCALING,
     cost_weight: float = DEFAULT_COST_WEIGHT,
@@ -356,4 +399,4 @@ def plan_world(
                            cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight, unknown=unknown,
                            **plan_options)
     return planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance_m, start_escape_m=start_escape_m,
-                        simplify=simplify)
+                        simplify=simplify, smooth=smooth, clearance_m=clearance_m)

@@ -120,7 +120,7 @@ class ThetaStar:
         def outcome(status: PlanStatus) -> Outcome:
             found = status is PlanStatus.FOUND
             return Outcome(status, polyline(parent, goal) if found else None, g[goal] if found else math.nan,
-                           expanded, len(g), recorder.finish() if recorder else None)
+                           expanded, len(g), recorder.finish() if recorder else None, extras={"nodes": self.nodes})
 
         def set_g(node: Cell, new_g: float, new_parent: Cell) -> None:
             known = node in g
