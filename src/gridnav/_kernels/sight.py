@@ -18,9 +18,11 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ._jit import njit
 
-__all__ = ["segment", "NO_SIGHT", "RULE_NEVER", "RULE_ONE", "RULE_ALWAYS"]
+__all__ = ["segment", "sees", "NO_SIGHT", "RULE_NEVER", "RULE_ONE", "RULE_ALWAYS"]
 
 NO_SIGHT = -1.0
 # Corner rule codes, as neighborhoods.CORNER_RULES.
@@ -165,3 +167,85 @@ def segment(blocked, cost, width, corners, rule, has_cost, ar, ac, br, bc):
             num_c += 2
         t_prev = t
     return length * total if has_cost else length
+
+
+@njit(cache=True)
+def sees(blocked, width, corners, rule, ar, ac, br, bc):
+    """Whether :func:`segment` would find line of sight, walked with additions only (no costs).
+
+    The same cell walk as :func:`segment` on a flat index, the next crossing
+    decided by one error term ``num_r * n_c - num_c * n_r`` kept up to date
+    by additions; segments along a grid line (corners) are left to
+    :func:`segment`.
+    """
+    if corners and (ar == br or ac == bc):
+        if ar == br and ac == bc:
+            return True
+        dummy = np.zeros(1)
+        return segment(blocked, dummy, width, corners, rule, False, ar, ac, br, bc) != NO_SIGHT
+    if corners:
+        p0r = 2 * ar
+        p0c = 2 * ac
+        dr = 2 * (br - ar)
+        dc = 2 * (bc - ac)
+    else:
+        if blocked[(ar + 1) * width + (ac + 1)] != 0:
+            return False
+        if ar == br and ac == bc:
+            return True
+        p0r = 2 * ar + 1
+        p0c = 2 * ac + 1
+        dr = 2 * (br - ar)
+        dc = 2 * (bc - ac)
+    s_r = 1 if dr > 0 else -1
+    s_c = 1 if dc > 0 else -1
+    n_r = abs(dr)
+    n_c = abs(dc)
+    if p0r % 2 != 0:
+        row = (p0r - 1) // 2
+        num_r = 1
+    else:
+        row = p0r // 2 if s_r > 0 else p0r // 2 - 1
+        num_r = 2
+    if p0c % 2 != 0:
+        col = (p0c - 1) // 2
+        num_c = 1
+    else:
+        col = p0c // 2 if s_c > 0 else p0c // 2 - 1
+        num_c = 2
+    count_r = (n_r - num_r + 1) // 2 if num_r < n_r else 0
+    count_c = (n_c - num_c + 1) // 2 if num_c < n_c else 0
+    err = num_r * n_c - num_c * n_r
+    step_r = s_r * width
+    corner_rule = RULE_ONE if corners else rule
+    idx = (row + 1) * width + (col + 1)
+    while True:
+        if blocked[idx] != 0:
+            return False
+        if count_r == 0:
+            if count_c == 0:
+                return True
+            idx += s_c
+            count_c -= 1
+            err -= 2 * n_r
+        elif count_c == 0 or err < 0:
+            idx += step_r
+            count_r -= 1
+            err += 2 * n_c
+        elif err > 0:
+            idx += s_c
+            count_c -= 1
+            err -= 2 * n_r
+        else:  # through a corner point
+            if corner_rule != RULE_ALWAYS:
+                side_row_free = blocked[idx + step_r] == 0
+                side_col_free = blocked[idx + s_c] == 0
+                if corner_rule == RULE_NEVER:
+                    if not (side_row_free and side_col_free):
+                        return False
+                elif not (side_row_free or side_col_free):
+                    return False
+            idx += step_r + s_c
+            count_r -= 1
+            count_c -= 1
+            err += 2 * n_c - 2 * n_r

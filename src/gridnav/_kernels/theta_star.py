@@ -40,7 +40,7 @@ from .keys import key
 from .layout import (
     EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, PAUSED, TRACE_FULL,
 )
-from .sight import NO_SIGHT, segment
+from .sight import NO_SIGHT, sees, segment
 
 __all__ = ["theta_star", "ThetaStarKernel", "LazyThetaStarKernel", "corner_move_map"]
 
@@ -77,6 +77,15 @@ def _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, a, b)
     br = b // node_width - 1
     bc = b - (br + 1) * node_width - 1
     return segment(blocked, cost, cell_width, corners, rule, has_cost, ar, ac, br, bc)
+
+
+@njit(cache=True)
+def _sees(blocked, cell_width, corners, rule, node_width, a, b):
+    ar = a // node_width - 1
+    ac = a - (ar + 1) * node_width - 1
+    br = b // node_width - 1
+    bc = b - (br + 1) * node_width - 1
+    return sees(blocked, cell_width, corners, rule, ar, ac, br, bc)
 
 
 @njit(cache=True)
@@ -153,7 +162,7 @@ def theta_star(blocked, cost, moves, pinched, offsets, steps, ints, floats, stam
         # 3) Lazy Theta*'s SetVertex: repair a parent that cannot see the node.
         up = parent[node]
         if lazy and up != node:
-            if _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, up, node) == NO_SIGHT:
+            if not _sees(blocked, cell_width, corners, rule, node_width, up, node):
                 best_g = math.inf
                 best = node
                 legal = moves[node]
@@ -216,10 +225,26 @@ def theta_star(blocked, cost, moves, pinched, offsets, steps, ints, floats, stam
                 new_g = g_node + price
                 new_parent = node
                 if up != node:
-                    straight = _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, up, v)
-                    if straight != NO_SIGHT and (not has_cost or g_up + straight <= new_g):
-                        new_g = g_up + straight
-                        new_parent = up
+                    # Path 2 only when its lower bound could improve v (see the reference).
+                    vr = v // node_width
+                    vc = v - vr * node_width
+                    dr = vr - up_r
+                    dc = vc - up_c
+                    bound = g_up + math.sqrt(float(dr * dr + dc * dc)) * h_scale
+                    old = g[v] if sv >= seen else math.inf
+                    if bound >= old:
+                        if not has_cost:
+                            continue
+                    elif not has_cost:
+                        # Uniform: path 2 costs its length, the bound itself (h_scale is 1).
+                        if _sees(blocked, cell_width, corners, rule, node_width, up, v):
+                            new_g = bound
+                            new_parent = up
+                    elif bound <= new_g:
+                        straight = _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, up, v)
+                        if straight != NO_SIGHT and g_up + straight <= new_g:
+                            new_g = g_up + straight
+                            new_parent = up
             if sv >= seen and new_g >= g[v]:
                 continue
             h = _h(v, node_width, goal_r, goal_c, h_scale)

@@ -27,6 +27,13 @@ The contract (``docs/contract.md``, "Any-angle paths"):
   the cheaper of path 1 and path 2 (path 2 on a tie) and check line of sight
   when they relax: pricing a segment walks its cells anyway, so Lazy Theta*'s
   deferral would save nothing there and it searches as Theta* does;
+* Theta* checks path 2's line of sight only when path 2 could improve the
+  neighbour: its length (times the cheapest cell cost) is a lower bound of
+  every way to the neighbour through the expanded node, so when that bound
+  does not beat the neighbour's G, on a uniform grid the neighbour is left
+  alone (the textbook algorithm would check line of sight and then change
+  nothing, up to rounding on exact ties); on a cost grid path 1 is still
+  tried;
 * ``h`` is the Euclidean distance to the goal times the grid's minimum cell
   cost (admissible for any-angle costs); the ``heuristic`` and ``weight``
   options are ignored;
@@ -176,9 +183,19 @@ class ThetaStar:
                 else:
                     new_g, new_parent = g_node + price, node  # path 1: the step from node
                     if up != node:
-                        straight = self.segment(up, nbr)  # path 2: straight from node's parent
-                        if straight is not None and (not costly or g_up + straight <= new_g):
-                            new_g, new_parent = g_up + straight, up
+                        # Path 2, straight from node's parent, costs at least its length times the
+                        # cheapest cell. When even that cannot improve nbr, nothing through node can
+                        # (path 1 is no shorter, by the triangle inequality): on a uniform grid skip nbr
+                        # without checking line of sight. On a cost grid path 1 is still tried.
+                        dr, dc = nbr[0] - up[0], nbr[1] - up[1]
+                        bound = g_up + math.sqrt(float(dr * dr + dc * dc)) * h_scale
+                        if bound >= old:
+                            if not costly:
+                                continue
+                        elif not costly or bound <= new_g:
+                            straight = self.segment(up, nbr)
+                            if straight is not None and (not costly or g_up + straight <= new_g):
+                                new_g, new_parent = g_up + straight, up
                 if new_g < old:
                     set_g(nbr, new_g, new_parent)
 
