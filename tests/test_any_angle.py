@@ -241,7 +241,7 @@ def test_segment_cost_and_sight_agree_with_the_oracle(seed, nodes, rule):
     if visible:
         assert segment_cost(blocked, a, b, nodes, rule) == math.hypot(b[0] - a[0], b[1] - a[1])
     if numba_available():
-        from gridnav._kernels.sight import NO_SIGHT, segment
+        from gridnav._kernels.sight import NO_SIGHT, sees as compiled_sees, segment
         from gridnav.neighborhoods import CORNER_RULES
 
         padded = np.ones((rows + 2, cols + 2), dtype=np.uint8)
@@ -251,6 +251,8 @@ def test_segment_cost_and_sight_agree_with_the_oracle(seed, nodes, rule):
         compiled = segment(padded.ravel(), padded_cost.ravel(), cols + 2, nodes == "corners", CORNER_RULES[rule], True,
                            a[0], a[1], b[0], b[1])
         assert compiled == (found if visible else NO_SIGHT)  # to the last bit
+        assert compiled_sees(padded.ravel(), cols + 2, nodes == "corners", CORNER_RULES[rule], a[0], a[1], b[0], b[1]) \
+            == visible
 
 
 def check_polyline_ok(blocked, a, b, rule) -> bool:
