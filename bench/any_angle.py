@@ -48,114 +48,6 @@ def data_dir(given: str | None) -> Path:
     return (Path(env) if env else ROOT.parent / "shared" / "data") / "movingai"
 
 
-# ----------------------------------------------------------------------------- exact optimum
-def _compiled():
-    from numba import njit
-
-    from gridnav._kernels.sight import NO_SIGHT, segment
-
-    @njit(cache=True)
-    def tangent(quads, k, dr, dc):
-        # quads[k]: bit 0 NW, 1 NE, 2 SW, 3 SE blocked; the line through corner k must not cut into one.
-        q = quads[k]
-        for b, qr, qc in ((0, -1, -1), (1, -1, 1), (2, 1, -1), (3, 1, 1)):
-            if (q >> b) & 1:
-                if (dr * qr > 0 and dc * qc > 0) or (dr * qr < 0 and dc * qc < 0):
-                    return False
-        return True
-
-    @njit(cache=True)
-    def corner_graph(blocked, width, points, quads):
-        n = points.shape[0]
-        dummy = np.zeros(1)
-        src = [0]
-        dst = [0]
-        w = [0.0]
-        src.pop()
-        dst.pop()
-        w.pop()
-        for i in range(n):
-            for j in range(i + 1, n):
-                dr = points[j, 0] - points[i, 0]
-                dc = points[j, 1] - points[i, 1]
-                if not tangent(quads, i, dr, dc) or not tangent(quads, j, dr, dc):
-                    continue
-                d = segment(blocked, dummy, width, True, 0, False,
-                            points[i, 0], points[i, 1], points[j, 0], points[j, 1])
-                if d != NO_SIGHT:
-                    src.append(i)
-                    dst.append(j)
-                    w.append(d)
-        return np.array(src), np.array(dst), np.array(w)
-
-    @njit(cache=True)
-    def from_point(blocked, width, points, quads, pr, pc):
-        n = points.shape[0]
-        dummy = np.zeros(1)
-        out = np.full(n, -1.0)
-        for j in range(n):
-            dr = points[j, 0] - pr
-            dc = points[j, 1] - pc
-            if not tangent(quads, j, dr, dc):
-                continue
-            out[j] = segment(blocked, dummy, width, True, 0, False, pr, pc,
-                             points[j, 0], points[j, 1])
-        return out
-
-    return corner_graph, from_point, segment, NO_SIGHT
-
-
-class ExactAnyAngle:
-    """Exact any-angle shortest paths between grid corners of one map (visibility graph + Dijkstra)."""
-
-    def __init__(self, blocked: np.ndarray):
-        from scipy.sparse import coo_matrix
-
-        self.corner_graph, self.from_point, self.segment, self.no_sight = _compiled()
-        rows, cols = blocked.shape
-        padded = np.ones((rows + 2, cols + 2), dtype=np.uint8)
-        padded[1:-1, 1:-1] = blocked
-        self.blocked, self.width = padded.reshape(-1), cols + 2
-        p = padded.astype(bool)
-        nw, ne, sw, se = p[:-1, :-1], p[:-1, 1:], p[1:, :-1], p[1:, 1:]
-        count = nw.astype(int) + ne + sw + se
-        ii, jj = np.nonzero(count == 1)
-        self.points = np.column_stack([ii, jj]).astype(np.int64)
-        self.quads = (nw[ii, jj] * 1 + ne[ii, jj] * 2 + sw[ii, jj] * 4 + se[ii, jj] * 8).astype(np.int64)
-        began = time.perf_counter()
-        src, dst, w = self.corner_graph(self.blocked, self.width, self.points, self.quads)
-        self.build_s = time.perf_counter() - began
-        self.edges = (src, dst, w)
-        self.coo = coo_matrix
-        self.index = {tuple(pt): k for k, pt in enumerate(self.points.tolist())}
-
-    def length(self, start: tuple[int, int], goal: tuple[int, int]) -> float:
-        from scipy.sparse.csgraph import dijkstra
-
-        n = len(self.points)
-        src, dst, w = self.edges
-        s, t = n, n + 1
-        extra_src, extra_dst, extra_w = [], [], []
-        for node, end in ((start, s), (goal, t)):
-            d = self.from_point(self.blocked, self.width, self.points, self.quads, node[0], node[1])
-            ok = np.nonzero(d >= 0)[0]
-            extra_src.append(np.full(len(ok), end))
-            extra_dst.append(ok)
-            extra_w.append(d[ok])
-        direct = self.segment(self.blocked, np.zeros(1), self.width, True, 0, False,
-                              start[0], start[1], goal[0], goal[1])
-        if direct != self.no_sight:
-            return float(direct)
-        all_src = np.concatenate([src, *extra_src])
-        all_dst = np.concatenate([dst, *extra_dst])
-        all_w = np.concatenate([w, *extra_w])
-        # Zero-length edges (an end on a corner) would vanish from a sparse matrix: nudge them.
-        all_w = np.where(all_w == 0, 1e-300, all_w)
-        graph = self.coo((all_w, (all_src, all_dst)), shape=(n + 2, n + 2)).tocsr()
-        dist = dijkstra(graph, directed=False, indices=s)
-        return float(dist[t])
-
-
 # ----------------------------------------------------------------------------- timing
 def timed(planner, start, goal, repeats: int):
     result = planner.plan(start, goal)
@@ -176,6 +68,7 @@ def ci95(values: list[float]) -> tuple[float, float]:
 
 def run(folder: Path, queries: int, repeats: int, max_corners: int, oracle_checks: int) -> dict:
     import gridnav
+    from gridnav.experiments.any_angle import ExactAnyAngle
 
     sys.path.insert(0, str(ROOT / "tests"))
     from oracle import shortest_any_angle  # noqa: E402  (the independent oracle, pure Python)

@@ -274,3 +274,21 @@ def test_a_planner_answers_many_queries_with_one_workspace(nodes):
         one = gridnav.plan(grid, start, goal, algorithm="theta_star", nodes=nodes, backend="python")
         again = fast.plan(start, goal)
         assert (one.status, one.path.tolist(), one.expanded) == (again.status, again.path.tolist(), again.expanded)
+
+
+@settings(max_examples=60)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["centers", "corners"]))
+def test_the_experiments_exact_length_agrees_with_the_independent_oracle(seed, nodes):
+    from gridnav.experiments.any_angle import ExactAnyAngle
+
+    rng = np.random.default_rng(seed)
+    rows, cols = (int(v) for v in rng.integers(2, 13, 2))
+    blocked = rng.random((rows, cols)) < rng.choice([0.1, 0.25, 0.4])
+    extra = 1 if nodes == "corners" else 0
+    start = (int(rng.integers(rows + extra)), int(rng.integers(cols + extra)))
+    goal = (int(rng.integers(rows + extra)), int(rng.integers(cols + extra)))
+    if nodes == "centers":
+        blocked[start] = blocked[goal] = False
+    expected = shortest_any_angle(blocked, start, goal, nodes)
+    found = ExactAnyAngle(blocked).length(start, goal, nodes=nodes)
+    assert found == pytest.approx(expected, rel=1e-12) or (math.isinf(found) and math.isinf(expected))

@@ -504,8 +504,12 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
     figures = _figures(out, fig2, t1, t2, summary, ties)
     env = _environment()
     args = {"out": str(out), "maps": maps, "seed": seed}
+    from .any_angle import run_any_angle, section
+
+    any_angle = run_any_angle(records, seed)  # beyond the paper: its own section, after the paper's
     seconds = time.perf_counter() - began
-    atomic_write_text(out / "report.md", _report(args, env, fig2, t1, t2, summary, ties, figures, seconds))
+    atomic_write_text(out / "report.md", _report(args, env, fig2, t1, t2, summary, ties, figures, seconds)
+                      + "\n".join(section(any_angle)))
     results = _json_ready({
         "schema": "gridnav.paper/1",
         "arguments": {"maps": maps, "seed": seed, "jobs": jobs},
@@ -519,6 +523,7 @@ def run_paper(out: Path, maps: int = DEFAULT_MAPS, seed: int = DEFAULT_SEED, *, 
         "sweep": summary,
         "ties": ties,
         "sweep_maps": [{k: v for k, v in r.items() if k != "map_text"} for r in records],
+        "any_angle": any_angle,
         "figures": figures,
         "seconds": seconds,
     })
