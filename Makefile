@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench
+.PHONY: demo test test-fast venv clean bench bench-any-angle
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -35,3 +35,7 @@ test-fast: $(STAMP)
 clean:
 	rm -rf $(VENV) demo-output paper-output .pytest_cache
 	find src -name __pycache__ -type d -prune -exec rm -rf {} +
+
+# Any-angle paths against the exact optimum (run by hand, results in bench/results/).
+bench-any-angle: $(STAMP)
+	$(BIN)/python bench/any_angle.py

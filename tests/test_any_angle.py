@@ -143,11 +143,14 @@ def test_theta_star_beats_the_eight_neighbour_optimum_on_an_open_map():
     assert gridnav.plan(grid, (0, 0), (13, 29)).length > math.hypot(13, 29) + 1
 
 
-def test_corner_paths_run_along_walls_but_never_through_a_diagonal_pinch():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_corner_paths_run_along_walls_but_never_through_a_diagonal_pinch(backend):
     blocked = np.zeros((4, 4), dtype=bool)
     blocked[1, 1] = blocked[2, 2] = True  # touching only at corner (2, 2)
     grid = gridnav.Grid(blocked)
-    result = gridnav.plan(grid, (1, 3), (3, 1), algorithm="theta_star", nodes="corners")
+    assert not vertex_line_of_sight(blocked, (1, 3), (3, 1)) and not vertex_line_of_sight(blocked, (0, 4), (4, 0))
+    assert vertex_line_of_sight(blocked, (2, 2), (0, 4))  # leaving the pinch point into a free cell
+    result = gridnav.plan(grid, (1, 3), (3, 1), algorithm="theta_star", nodes="corners", backend=backend)
     assert result and [2, 2] not in result.path.tolist()[1:-1]
     check_corner_polyline(blocked, result.path, (1, 3), (3, 1))
     assert result.length > math.dist((1, 3), (3, 1))  # the straight line through (2, 2) is refused
