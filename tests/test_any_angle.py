@@ -295,3 +295,34 @@ def test_the_experiments_exact_length_agrees_with_the_independent_oracle(seed, n
     expected = shortest_any_angle(blocked, start, goal, nodes)
     found = ExactAnyAngle(blocked).length(start, goal, nodes=nodes)
     assert found == pytest.approx(expected, rel=1e-12) or (math.isinf(found) and math.isinf(expected))
+
+
+@pytest.mark.parametrize("nodes", ["centers", "corners"])
+@pytest.mark.parametrize("algorithm", ANY_ANGLE)
+def test_limits_stop_both_engines_at_the_same_place(algorithm, nodes):
+    rng = np.random.default_rng(3)
+    blocked = rng.random((40, 40)) < 0.2
+    blocked[0, 0] = blocked[39, 39] = False
+    grid = gridnav.Grid(blocked)
+    for limit in (0, 1, 7, 50):
+        runs = [gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, max_expansions=limit,
+                             backend=b, trace=True) for b in BACKENDS]
+        assert all(r.status.value == "LIMIT_REACHED" and r.expanded == limit for r in runs)
+        assert all(r.trace.equals(runs[0].trace) and r.visited == runs[0].visited for r in runs)
+    assert gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, time_limit_s=0).status.value \
+        == "LIMIT_REACHED"
+    if numba_available():
+        from gridnav._kernels import engine
+
+        whole = gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, backend="numba")
+        saved = engine.CHUNK_EXPANSIONS
+        try:  # resume the compiled search many times: a time limit runs it in chunks
+            import gridnav._kernels.theta_star as kernel
+
+            kernel.CHUNK_EXPANSIONS = 3
+            chunked = gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, backend="numba",
+                                   time_limit_s=1e9)
+        finally:
+            kernel.CHUNK_EXPANSIONS = saved
+        assert (chunked.path.tolist(), chunked.expanded, chunked.cost) == (whole.path.tolist(), whole.expanded, whole.cost)
+    assert gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes).to_dict()["nodes"] == nodes

@@ -18,8 +18,7 @@ import warnings
 from collections.abc import Sequence
 
 from .backends import choose_backend
-from .errors import GridnavWarning
-from .errors import InvalidRequestError, OutOfBoundsError
+from .errors import GridnavWarning, InvalidRequestError, OutOfBoundsError
 from .geometry import vertex_blocked
 from .grid import Cell, Grid
 from .options import DEFAULTS as D
@@ -96,8 +95,6 @@ class Planner:
 
     def _traceable(self) -> Search:
         if not self.spec.trace:
-            from .errors import InvalidRequestError
-
             raise InvalidRequestError(f"algorithm {self.spec.name!r} cannot record a trace; plan without trace=True")
         if self._reference is None:
             warnings.warn(

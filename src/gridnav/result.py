@@ -63,7 +63,9 @@ class PlanResult:
     trace : SearchTrace or None
         Present when the plan was asked for a trace (:mod:`gridnav.trace`).
     extras : dict
-        Algorithm-specific outputs, named in the algorithm's docs.
+        Algorithm-specific outputs, named in the algorithm's docs (any-angle
+        planners: ``nodes``, ``"centers"`` or ``"corners"``, which the path's
+        points are).
     """
 
     status: PlanStatus
@@ -110,6 +112,8 @@ class PlanResult:
             "algorithm": self.algorithm,
             "backend": self.backend,
         }
+        if "nodes" in self.extras:  # any-angle planners: cell centres or grid corners
+            record["nodes"] = self.extras["nodes"]
         return record
 
     def __repr__(self) -> str:
