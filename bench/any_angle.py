@@ -11,9 +11,9 @@ Run by hand: ``.venv/bin/python bench/any_angle.py`` (``make bench-any-angle``).
   the obstacle corners that stick into the free space (a corner with exactly one blocked cell
   around it) plus start and goal, edges kept only where the segment is tangent to the obstacle
   at each corner, Dijkstra (scipy). Line of sight is gridnav's compiled walk, which the test
-  suite checks against the separating-axis oracle of ``tests/oracle.py``; the first queries of
-  the smallest maps are also solved by ``tests/oracle.shortest_any_angle`` (pure Python, no
-  gridnav code) and must agree. Maps with more than ``--max-corners`` such corners (the
+  suite checks against the separating-axis oracle of ``tests/oracle.py``; the first
+  ``--oracle-checks`` queries of the maps up to 100x100 are also solved by
+  ``tests/oracle.shortest_any_angle`` (pure Python, no gridnav code) and must agree. Maps with more than ``--max-corners`` such corners (the
   512x512 maze and random maps, 49k-76k corners) get timings only.
 * **Timing.** ``Planner.plan`` of gridnav's A* (octile, 8 neighbours, no corner cutting,
   cell centres), Theta* and Lazy Theta* (corner nodes), taking turns query by query; a query
@@ -108,7 +108,7 @@ def run(folder: Path, queries: int, repeats: int, max_corners: int, oracle_check
                    **{f"{n}_{key}": v[key] for n, v in out.items() for key in v}}
             if exact is not None:
                 row["exact"] = exact.length(s.start, s.goal)
-                if k < oracle_checks:
+                if k < oracle_checks and grid.rows * grid.cols <= 100 * 100:  # the pure-Python oracle is slow
                     independent = shortest_any_angle(grid.blocked, s.start, s.goal, "corners")
                     assert abs(independent - row["exact"]) < 1e-9, (map_path.name, s.line, independent, row["exact"])
                     row["oracle_checked"] = True
