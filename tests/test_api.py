@@ -39,7 +39,7 @@ def test_numpy_integer_cells_are_accepted():
 @pytest.mark.parametrize(
     "options, valid",
     [
-        ({"algorithm": "a*"}, "astar, dijkstra, greedy, bfs"),
+        ({"algorithm": "a*"}, ", ".join(gridnav.ALGORITHMS)),  # every registered name
         ({"heuristic": "manhatan"}, "manhattan, euclidean, octile, chebyshev, zero, complex_diagonal (= octile)"),
         ({"neighborhood": 6}, "4, 8"),
         ({"neighborhood": True}, "4, 8"),

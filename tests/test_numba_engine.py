@@ -63,10 +63,11 @@ def problems(draw):
     elif kind == "float":
         cost = rng.uniform(0.3, 3.7, size=(rows, cols))  # floats whose sums round differently
     grid = Grid(blocked, cost)
+    algorithm = draw(st.sampled_from(ALGORITHMS))
     options = dict(
-        algorithm=draw(st.sampled_from(ALGORITHMS)),
+        algorithm=algorithm,
         heuristic=draw(st.sampled_from(HEURISTIC_NAMES)),
-        neighborhood=draw(st.sampled_from([4, 8])),
+        neighborhood=draw(st.sampled_from(gridnav.ALGORITHMS[algorithm].neighborhoods)),  # what it supports
         corner_cutting=draw(st.sampled_from(list(CORNER_RULES))),
         weight=draw(st.sampled_from([1.0, 1.0, 1.5, 2.0, 1.1])),
         max_expansions=draw(st.one_of(st.none(), st.none(), st.integers(0, 40))),
@@ -96,8 +97,8 @@ def test_numba_equals_reference_on_random_problems(problem, chunk):
         numba_engine.CHUNK_EXPANSIONS = saved
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
-@pytest.mark.parametrize("neighborhood", [4, 8])
+@pytest.mark.parametrize("neighborhood, algorithm",
+                         [(n, a) for n in (4, 8) for a in ALGORITHMS if n in gridnav.ALGORITHMS[a].neighborhoods])
 def test_numba_equals_reference_on_a_larger_cost_map(algorithm, neighborhood):
     """A 60x60 map with obstacles and float costs: long searches, heaps that grow many times."""
     rng = np.random.default_rng(7)
@@ -133,7 +134,7 @@ def test_the_kernels_trace_the_same_events_as_the_reference():
     blocked[:2, :2] = blocked[-2:, -2:] = False
     grid = Grid(blocked, rng.uniform(0.5, 2.0, size=(60, 60)))
     for algorithm in ALGORITHMS:
-        for neighborhood in (4, 8):
+        for neighborhood in gridnav.ALGORITHMS[algorithm].neighborhoods:
             fast = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="numba")
             slow = Planner(grid, algorithm=algorithm, neighborhood=neighborhood, backend="python")
             a, b = fast.plan((0, 0), (59, 59), trace=True), slow.plan((0, 0), (59, 59), trace=True)
