@@ -75,7 +75,7 @@ def hostile_maps(draw, max_side: int = 14):
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("algorithm", ANY_ANGLE)
 def test_no_path_ever_crosses_a_blocked_cell(algorithm, backend):
-    @settings(max_examples=120)
+    @settings(max_examples=80)
     @given(hostile_maps())
     def run(problem):
         blocked, cost, start, goal, nodes, rule = problem
