@@ -82,6 +82,9 @@ class AlgorithmSpec:
         planner) and ``"corners"`` (grid corners, any-angle planners). With
         corners the any-angle rule of :func:`gridnav.geometry.vertex_line_of_sight`
         replaces the corner rule, so ``corner_cutting`` must stay ``"never"``.
+    several_ends : bool
+        Whether it plans from several starts to several goals at once (its
+        implementations have ``search_many(starts, goals, trace)``).
     """
 
     name: str
@@ -99,6 +102,7 @@ class AlgorithmSpec:
     kernel_trace: bool = True
     stateful: bool = False
     nodes: tuple[str, ...] = ("centers",)
+    several_ends: bool = False
     notes: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -219,22 +223,31 @@ def unregister_algorithm(name: str) -> None:
 register_algorithm(AlgorithmSpec(
     "astar", "A*: open list ordered by f = g + w*h (optimal for w = 1 and an admissible h)",
     reference="gridnav.search.best_first:AStar", kernel="gridnav._kernels.best_first:AStarKernel",
-    uses_weight=True, optimality="weighted",
+    uses_weight=True, optimality="weighted", several_ends=True,
 ))
 register_algorithm(AlgorithmSpec(
     "dijkstra", "Dijkstra: A* with h = 0 (always optimal)",
     reference="gridnav.search.best_first:Dijkstra", kernel="gridnav._kernels.best_first:DijkstraKernel",
-    uses_heuristic=False,
+    uses_heuristic=False, several_ends=True,
 ))
 register_algorithm(AlgorithmSpec(
     "greedy", "greedy best-first: open list ordered by h alone (fast, not optimal)",
     reference="gridnav.search.best_first:Greedy", kernel="gridnav._kernels.best_first:GreedyKernel",
-    optimality="none",
+    optimality="none", several_ends=True,
 ))
 register_algorithm(AlgorithmSpec(
     "bfs", "breadth-first search: fewest steps, step lengths and costs ignored",
     reference="gridnav.search.breadth_first:BreadthFirst", kernel="gridnav._kernels.breadth_first:BreadthFirstKernel",
-    uses_heuristic=False, optimality="fewest_steps",
+    uses_heuristic=False, optimality="fewest_steps", several_ends=True,
+))
+register_algorithm(AlgorithmSpec(
+    "bidirectional_astar",
+    "bidirectional A*: forward and backward A* with a proven stopping rule (optimal with an admissible h)",
+    reference="gridnav.search.bidirectional:BidirectionalAStar",
+    kernel="gridnav._kernels.bidirectional:BidirectionalAStarKernel",
+    optimality="weighted",
+    notes="stops when the best meeting cost is at most the larger of the two open lists' minimum f; "
+          "weight is ignored (always 1)",
 ))
 register_algorithm(AlgorithmSpec(
     "theta_star", "Theta*: any-angle A* that links each node to its parent's parent in line of sight "

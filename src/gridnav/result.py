@@ -66,6 +66,10 @@ class PlanResult:
         Algorithm-specific outputs, named in the algorithm's docs (any-angle
         planners: ``nodes``, ``"centers"`` or ``"corners"``, which the path's
         points are).
+    start_index, goal_index : int or None
+        With several starts (goals), the position of the one the path leaves
+        from (reaches) in the list given (for a mask, in ``np.argwhere(mask)``);
+        None for a single cell and when nothing was found.
     """
 
     status: PlanStatus
@@ -79,6 +83,8 @@ class PlanResult:
     backend: str = ""
     trace: SearchTrace | None = None
     extras: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    start_index: int | None = None
+    goal_index: int | None = None
 
     def __bool__(self) -> bool:
         return self.status is PlanStatus.FOUND
@@ -114,6 +120,9 @@ class PlanResult:
         }
         if "nodes" in self.extras:  # any-angle planners: cell centres or grid corners
             record["nodes"] = self.extras["nodes"]
+        for name in ("start_index", "goal_index"):  # only for queries with several starts or goals
+            if getattr(self, name) is not None:
+                record[name] = getattr(self, name)
         return record
 
     def __repr__(self) -> str:
