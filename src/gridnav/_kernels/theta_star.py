@@ -375,8 +375,10 @@ class ThetaStarKernel(KernelSearch):
     def _index(self, node: Cell) -> int:
         return (node[0] + 1) * self.node_width + node[1] + 1
 
-    def _search(self, ws: Workspace, start: Cell, goal: Cell, trace: bool) -> Outcome:
+    def _search(self, ws: Workspace, starts: tuple[Cell, ...], goals: tuple[Cell, ...], trace: bool) -> Outcome:
         import time
+
+        (start,), (goal,) = starts, goals  # one of each: the registry gives Theta* no several_ends
 
         ints = self.template.copy()
         ints[T_START] = self._index(start)
