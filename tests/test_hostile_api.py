@@ -143,13 +143,16 @@ def test_a_workspace_too_large_for_memory_is_refused_before_planning(monkeypatch
 def test_int64_cell_indices_give_the_same_answers(monkeypatch, algorithm):
     """Maps of more than 2**31 - 1 padded cells keep parents, queues and heap positions as int64
     (int32 used to wrap: FOUND with a one-cell path). Forced here on small maps."""
+    spec = gridnav.ALGORITHMS[algorithm]
+    if spec.kernel is None or spec.stateful:
+        pytest.skip(f"{algorithm} has no compiled kernel behind Planner")
     monkeypatch.setattr(numba_engine, "INT32_CELLS", 0)
     rng = np.random.default_rng(11)
     for trial in range(12):
         blocked = rng.random((30, 40)) < 0.3
         free = np.argwhere(~blocked)
         start, goal = (tuple(map(int, free[i])) for i in rng.integers(0, len(free), 2))
-        neighborhood = (4, 8)[trial % 2]
+        neighborhood = spec.neighborhoods[trial % len(spec.neighborhoods)]
         fast = Planner(Grid(blocked), algorithm=algorithm, neighborhood=neighborhood, backend="numba")
         assert fast._impl.workspace.parent.dtype == np.int64
         a = fast.plan(start, goal, trace=trial % 3 == 0)
@@ -157,7 +160,9 @@ def test_int64_cell_indices_give_the_same_answers(monkeypatch, algorithm):
             start, goal, trace=trial % 3 == 0)
         assert (a.status, a.path.tolist(), a.expanded, a.visited) == (b.status, b.path.tolist(), b.expanded, b.visited)
         if b.found:
-            assert a.cost == b.cost and is_legal_walk(blocked, a.path, start, goal, neighborhood, "never")
+            assert a.cost == b.cost
+            if spec.path_kind == "cells":
+                assert is_legal_walk(blocked, a.path, start, goal, neighborhood, "never")
             if algorithm == "dijkstra":
                 assert a.cost == pytest.approx(distances_from(blocked, start, neighborhood, "never")[goal], rel=1e-9)
 

@@ -30,6 +30,7 @@ from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
 from . import examples
+from .smoothing import shortcut, smooth_path
 
 __version__ = "0.1.0"
 
@@ -64,4 +65,6 @@ __all__ = [
     "WorldPlanner",
     "WorldPlan",
     "examples",
+    "shortcut",
+    "smooth_path",
 ]

@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import numbers
 import os
 import sys
 import threading
@@ -23,8 +24,9 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 from .backends import choose_backend
-from .errors import GridnavWarning, InvalidRequestError, InvalidTypeError, shown
-from .grid import Grid
+from .errors import GridnavWarning, InvalidRequestError, InvalidTypeError, OutOfBoundsError, shown
+from .geometry import vertex_blocked
+from .grid import Cell, Grid
 from .options import DEFAULTS as D
 from .options import PlanOptions
 from .ends import read_ends
@@ -72,6 +74,7 @@ class Planner:
         backend: str = D.backend,
         max_expansions: int | None = D.max_expansions,
         time_limit_s: float | None = D.time_limit_s,
+        nodes: str = D.nodes,
     ):
         if not isinstance(grid, Grid):
             raise InvalidTypeError(
@@ -81,7 +84,7 @@ class Planner:
         self.options = PlanOptions(
             algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood,
             corner_cutting=corner_cutting, weight=weight, backend=backend,
-            max_expansions=max_expansions, time_limit_s=time_limit_s,
+            max_expansions=max_expansions, time_limit_s=time_limit_s, nodes=nodes,
         )
         self.spec = spec = self.options.spec
         spec.check(self.options, grid)
@@ -101,6 +104,9 @@ class Planner:
         self._can_trace = spec.kernel_trace if self.backend == "numba" else spec.trace
         self._reference: Search | None = None
         self._reference_lock = threading.Lock()
+        # With corner nodes a start or goal is a grid corner, unusable when no free cell touches it.
+        self._corners = self.options.nodes == "corners"
+        self._node_blocked = vertex_blocked(grid.blocked) if self._corners else grid.blocked
 
     def plan(self, start: Any, goal: Any, *, trace: bool = False) -> PlanResult:
         """Plan from ``start`` to ``goal``: ``(row, col)`` cells, or several of them.
@@ -120,6 +126,10 @@ class Planner:
         which performs the same search, and says so with a warning.
         """
         impl, backend = self._engine(trace)
+        if self._corners:  # grid corners: one start and one goal (no algorithm on corners has several ends)
+            s, g = check_vertex(self.grid, start, "start"), check_vertex(self.grid, goal, "goal")
+            return run_search(impl, self.grid, s, g, trace, self.options.algorithm, backend, self._node_blocked,
+                              setup_s=self._take_setup())
         if _plain_cell(start) and _plain_cell(goal):  # one cell each: the common case, checked cheaply
             s = self.grid.check_cell(start, "start")
             g = self.grid.check_cell(goal, "goal")
@@ -181,13 +191,13 @@ class Planner:
             if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
                 raise InvalidRequestError(f"pairs[{i}] must be a (start, goal) pair of cells, got {shown(pair)}")
             start, goal = pair
-            checked.append((self.grid.check_cell(start, f"pairs[{i}] start"),
-                            self.grid.check_cell(goal, f"pairs[{i}] goal")))
+            check = (lambda node, name: check_vertex(self.grid, node, name)) if self._corners else self.grid.check_cell
+            checked.append((check(start, f"pairs[{i}] start"), check(goal, f"pairs[{i}] goal")))
         workers = _thread_count(threads, len(checked))
         impl, backend = self._engine(trace)
-        grid, algorithm = self.grid, self.options.algorithm
+        grid, algorithm, blocked = self.grid, self.options.algorithm, self._node_blocked
         if workers <= 1:
-            return [run_search(impl, grid, s, g, trace, algorithm, backend) for s, g in checked]
+            return [run_search(impl, grid, s, g, trace, algorithm, backend, blocked) for s, g in checked]
 
         results: list[PlanResult | None] = [None] * len(checked)
         lock = threading.Lock()
@@ -203,7 +213,7 @@ class Planner:
                     return
                 try:
                     s, g = checked[i]
-                    results[i] = run_search(impl, grid, s, g, trace, algorithm, backend)
+                    results[i] = run_search(impl, grid, s, g, trace, algorithm, backend, blocked)
                 except BaseException:
                     failed.set()
                     raise
@@ -238,8 +248,25 @@ class Planner:
         return (
             f"Planner({self.grid!r}, algorithm={o.algorithm!r}, heuristic={o.heuristic!r}, "
             f"neighborhood={o.neighborhood}, corner_cutting={o.corner_cutting!r}, weight={o.weight}, "
-            f"backend={self.backend!r})"
+            f"backend={self.backend!r}" + (f", nodes={o.nodes!r})" if self._corners else ")")
         )
+
+
+def check_vertex(grid: Grid, vertex: object, name: str) -> Cell:
+    """Return ``vertex`` as an ``(i, j)`` grid corner of ``grid``, or raise a clear error."""
+    try:
+        i, j = vertex  # type: ignore[misc]
+        if any(isinstance(v, bool) or not isinstance(v, numbers.Integral) for v in (i, j)):
+            raise TypeError
+    except (TypeError, ValueError):
+        raise InvalidRequestError(f"{name} must be an (i, j) pair of integers (a grid corner), got {vertex!r}") from None
+    i, j = int(i), int(j)
+    if not (0 <= i <= grid.rows and 0 <= j <= grid.cols):
+        raise OutOfBoundsError(
+            f"{name} corner ({i}, {j}) is outside the {grid.rows}x{grid.cols} grid's corners "
+            f"(rows 0..{grid.rows}, cols 0..{grid.cols})"
+        )
+    return (i, j)
 
 
 def _plain_cell(value: Any) -> bool:
@@ -272,6 +299,7 @@ def plan(
     backend: str = D.backend,
     max_expansions: int | None = D.max_expansions,
     time_limit_s: float | None = D.time_limit_s,
+    nodes: str = D.nodes,
     trace: bool = False,
 ) -> PlanResult:
     """Plan one path on ``grid`` from ``start`` to ``goal``.
@@ -305,6 +333,12 @@ def plan(
         ``"python"``: the readable reference.
     max_expansions, time_limit_s : optional
         Stop with status ``LIMIT_REACHED``; ``None`` = no limit.
+    nodes : {"centers", "corners"}
+        Where an any-angle planner's points are (``theta_star``,
+        ``lazy_theta_star``): cell centres, or grid corners ``(i, j)``, the
+        top-left corner of cell ``(i, j)``, with ``0 <= i <= rows`` and
+        ``0 <= j <= cols`` (the any-angle benchmarks' convention; see
+        ``docs/contract.md``). Other planners support centres only.
     trace : bool
         Record the search's events (:class:`gridnav.SearchTrace`).
 
@@ -316,6 +350,6 @@ def plan(
     planner = Planner(
         grid, algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood,
         corner_cutting=corner_cutting, weight=weight, backend=backend,
-        max_expansions=max_expansions, time_limit_s=time_limit_s,
+        max_expansions=max_expansions, time_limit_s=time_limit_s, nodes=nodes,
     )
     return planner.plan(start, goal, trace=trace)

@@ -77,6 +77,11 @@ class AlgorithmSpec:
         Whether the reference, and the kernel, can record a trace.
     stateful : bool
         Whether it keeps state between queries (a replanner).
+    nodes : tuple
+        The values of ``nodes`` it supports: ``"centers"`` (cell centres, every
+        planner) and ``"corners"`` (grid corners, any-angle planners). With
+        corners the any-angle rule of :func:`gridnav.geometry.vertex_line_of_sight`
+        replaces the corner rule, so ``corner_cutting`` must stay ``"never"``.
     several_ends : bool
         Whether it plans from several starts to several goals at once (its
         implementations have ``search_many(starts, goals, trace)``).
@@ -96,6 +101,7 @@ class AlgorithmSpec:
     trace: bool = True
     kernel_trace: bool = True
     stateful: bool = False
+    nodes: tuple[str, ...] = ("centers",)
     several_ends: bool = False
     notes: str = field(default="", compare=False)
 
@@ -117,6 +123,17 @@ class AlgorithmSpec:
             raise InvalidRequestError(
                 f"algorithm {self.name!r} supports corner_cutting {_either(self.corner_rules, quote=True)}, "
                 f"got {options.corner_cutting!r}"
+            )
+        if options.nodes not in self.nodes:
+            others = ", ".join(s.name for s in ALGORITHMS.values() if options.nodes in s.nodes)
+            raise InvalidRequestError(
+                f"algorithm {self.name!r} supports nodes {_either(self.nodes, quote=True)}, got {options.nodes!r}"
+                + (f"; {options.nodes!r} is supported by {others}" if others else "")
+            )
+        if options.nodes == "corners" and options.corner_cutting != "never":
+            raise InvalidRequestError(
+                f"nodes='corners' has its own any-angle rule (a path never squeezes between two blocked cells "
+                f"that touch at a corner), so corner_cutting must stay 'never', got {options.corner_cutting!r}"
             )
         if grid is not None and grid.cost is not None and not self.cell_costs:
             uniform = ", ".join(s.name for s in ALGORITHMS.values() if s.cell_costs)
@@ -242,4 +259,20 @@ register_algorithm(AlgorithmSpec(
     "jps_plus", "JPS+: jump point search reading jump distances precomputed once per map (the same results as jps)",
     reference="gridnav.search.jps:JumpPointSearchPlus", kernel="gridnav._kernels.jps:JumpPointPlusKernel",
     neighborhoods=(8,), corner_rules=("never",), cell_costs=False, optimality="weighted",
+))
+register_algorithm(AlgorithmSpec(
+    "theta_star", "Theta*: any-angle A* that links each node to its parent's parent in line of sight "
+    "(a valid polyline, never shorter than the true shortest path, not optimal)",
+    reference="gridnav.search.theta_star:ThetaStar", kernel="gridnav._kernels.theta_star:ThetaStarKernel",
+    neighborhoods=(8,), uses_heuristic=False, path_kind="polyline", optimality="none", nodes=("centers", "corners"),
+    notes="h is the Euclidean distance times the minimum cell cost; on cost grids a segment costs the integral "
+          "of the cell cost along it, and the cheaper of the straight and the stepped link is kept",
+))
+register_algorithm(AlgorithmSpec(
+    "lazy_theta_star", "Lazy Theta*: Theta* that checks line of sight when a node is expanded, not relaxed "
+    "(a valid polyline, never shorter than the true shortest path, not optimal)",
+    reference="gridnav.search.theta_star:LazyThetaStar", kernel="gridnav._kernels.theta_star:LazyThetaStarKernel",
+    neighborhoods=(8,), uses_heuristic=False, path_kind="polyline", optimality="none", nodes=("centers", "corners"),
+    notes="on cost grids pricing a segment walks its cells anyway, so it checks line of sight when it relaxes, "
+          "as Theta* does",
 ))

@@ -69,7 +69,9 @@ class PlanResult:
     trace : SearchTrace or None
         Present when the plan was asked for a trace (:mod:`gridnav.trace`).
     extras : dict
-        Algorithm-specific outputs, named in the algorithm's docs.
+        Algorithm-specific outputs, named in the algorithm's docs (any-angle
+        planners: ``nodes``, ``"centers"`` or ``"corners"``, which the path's
+        points are).
     start_index, goal_index : int or None
         With several starts (goals), the position of the one the path leaves
         from (reaches) in the list given (for a mask, in ``np.argwhere(mask)``);
@@ -124,6 +126,8 @@ class PlanResult:
             "algorithm": self.algorithm,
             "backend": self.backend,
         }
+        if "nodes" in self.extras:  # any-angle planners: cell centres or grid corners
+            record["nodes"] = self.extras["nodes"]
         for name in ("start_index", "goal_index"):  # only for queries with several starts or goals
             if getattr(self, name) is not None:
                 record[name] = getattr(self, name)

@@ -43,6 +43,7 @@ COLORS = {
     "expanded": "#8fd18a",
     "unknown": "#9e9e9e",
     "path": "#e00000",
+    "smoothed": "#1f5fd0",
     "start": "#e00000",
     "goal": "#00a000",
     "grid_line": "#b0b0b0",
@@ -58,6 +59,7 @@ LABELS = {
     "expanded": "expanded (closed list)",
     "inflated": "blocked by the robot's radius",
     "path": "path",
+    "smoothed": "smoothed path",
     "start": "start",
     "goal": "goal",
     "source": "source",
@@ -91,7 +93,7 @@ def _cell_image(grid: Grid, result: PlanResult | None, show_search: bool) -> np.
     image = np.ones(grid.shape + (3,))
     if grid.unknown is not None:
         image[grid.unknown] = to_rgb(COLORS["unknown"])
-    if result is not None and show_search and result.trace is not None:
+    if result is not None and show_search and result.trace is not None and result.trace.shape == grid.shape:
         seen = result.trace.reached
         image[seen] = to_rgb(COLORS["visited"])
         if len(result.trace.order):
@@ -180,8 +182,8 @@ def legend_handles(keys: list[str], colors: dict[str, Any] | None = None) -> lis
     colors = {**COLORS, **(colors or {})}
     handles = []
     for key in keys:
-        if key == "path":
-            handles.append(Line2D([], [], color=COLORS["path"], linewidth=1.8, label=LABELS[key]))
+        if key in ("path", "smoothed"):
+            handles.append(Line2D([], [], color=COLORS[key], linewidth=1.8, label=LABELS[key]))
         elif key in ("start", "goal", "source"):
             handles.append(Line2D([], [], marker="*", color=colors[key], markeredgecolor="black", markersize=11,
                                   linestyle="none", label=LABELS[key]))
@@ -202,6 +204,7 @@ def plot_plan(
     title: str | None = None,
     legend: bool = True,
     crop: str | None = None,
+    smoothed: np.ndarray | None = None,
 ) -> "Axes":
     """Draw the map, the searched cells (when the result has a trace) and the path.
 
@@ -211,7 +214,10 @@ def plot_plan(
     (``title=""`` for none); ``legend`` adds a legend of the colours drawn,
     beside the map. ``crop`` is ``None`` (the whole map), ``"known"`` (the cells
     that are not unknown) or ``"path"`` (the path, start and goal with a margin
-    of at least 10 cells). Returns the Axes.
+    of at least 10 cells). A path of grid corners (an any-angle plan with
+    ``nodes="corners"``) is drawn on the cell corners, its searched corners as
+    dots. ``smoothed`` (points from :func:`gridnav.smoothing.smooth_path`, cell
+    centres at integers) is drawn over the path as a blue line. Returns the Axes.
     """
     plt = _pyplot()
     path = result.path if result is not None else np.zeros((0, 2))
@@ -229,14 +235,23 @@ def plot_plan(
     if grid_lines:  # two line collections: far cheaper to draw (and redraw in animations) than minor ticks
         ax.vlines(np.arange(c0 - 0.5, c1, 1), r0 - 0.5, r1 - 0.5, colors=COLORS["grid_line"], linewidth=0.5)
         ax.hlines(np.arange(r0 - 0.5, r1, 1), c0 - 0.5, c1 - 0.5, colors=COLORS["grid_line"], linewidth=0.5)
+    # A path of grid corners: corner (i, j) is the top-left corner of cell (i, j), half a cell up and left.
+    shift = 0.5 if result is not None and result.extras.get("nodes") == "corners" else 0.0
+    if shift and show_search and result.trace is not None and len(result.trace.order):
+        order = result.trace.order
+        ax.plot(order[:, 1] - shift, order[:, 0] - shift, linestyle="none", marker=".", markersize=3,
+                color=COLORS["expanded"], markeredgecolor="#5a9a5a")
     if len(path):
         marker = "o" if len(path) <= 200 else None
-        ax.plot(path[:, 1], path[:, 0], color=COLORS["path"], marker=marker, markersize=4, linewidth=1.5)
+        ax.plot(path[:, 1] - shift, path[:, 0] - shift, color=COLORS["path"], marker=marker, markersize=4,
+                linewidth=1.5)
+    if smoothed is not None and len(smoothed):
+        ax.plot(smoothed[:, 1], smoothed[:, 0], color=COLORS["smoothed"], linewidth=2.0)
     star = _star_size(ax, max(rows, cols))
     if start is not None:
-        _star(ax, start[1], start[0], COLORS["start"], star)
+        _star(ax, start[1] - shift, start[0] - shift, COLORS["start"], star)
     if goal is not None:
-        _star(ax, goal[1], goal[0], COLORS["goal"], star)
+        _star(ax, goal[1] - shift, goal[0] - shift, COLORS["goal"], star)
     ax.set_xlim(c0 - 0.5, c1 - 0.5)
     ax.set_ylim(r1 - 0.5, r0 - 0.5)
     ax.set_aspect("equal")
@@ -251,8 +266,8 @@ def plot_plan(
             keys.append("unknown")
         if result is not None and show_search and result.trace is not None and result.trace.reached.any():
             keys += ["visited", "expanded"]
-        keys += (["path"] if len(path) else []) + (["start"] if start is not None else [])
-        keys += ["goal"] if goal is not None else []
+        keys += (["path"] if len(path) else []) + (["smoothed"] if smoothed is not None and len(smoothed) else [])
+        keys += (["start"] if start is not None else []) + (["goal"] if goal is not None else [])
         _legend(ax, keys)
     return ax
 

@@ -36,6 +36,12 @@ CROPS = ("known", "path")
               help="Decay rate (1/m) of the inflation costs.")
 @map_options
 @click.option("--simplify", is_flag=True, help="Metres: fewest straight segments that keep the robot's clearance.")
+@click.option("--smooth", is_flag=True,
+              help="Shortcut the path (line of sight) and round its corners, keeping --clearance from obstacles; "
+                   "never longer, never through a blocked or unknown cell.")
+@click.option("--clearance", type=click.FloatRange(min=0), default=None,
+              help="With --smooth: metres (with --start-xy) or cells the smoothed path keeps from blocked and "
+                   "unknown cells [default: the robot radius in metres; 0 cells].")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), default=None,
@@ -49,8 +55,8 @@ CROPS = ("known", "path")
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
 def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
-                 inflation_radius, cost_scaling, unknown, resolution, origin, simplify, as_json, out, plot, crop,
-                 **plan_options) -> int:
+                 inflation_radius, cost_scaling, unknown, resolution, origin, simplify, smooth, clearance, as_json,
+                 out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres).
 
     MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
@@ -74,6 +80,8 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     plot_format = _format(plot, PLOT_SUFFIXES, "--plot", ".png")
     if crop is not None and plot is None:
         raise click.UsageError("--crop shapes the figure of --plot FILE; give --plot too")
+    if clearance is not None and not smooth:
+        raise click.UsageError("--clearance applies to --smooth; add --smooth")
     robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
                      "--inflation-radius": inflation_radius, "--simplify": simplify or None}
     if world_form:
@@ -90,7 +98,8 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
                 "(default 0,0), or plan in cells with --start R,C --goal R,C"
             )
         return _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, simplify, as_json, out, out_format, plot, crop, plan_options, files)
+                           cost_scaling, simplify, smooth, clearance, as_json, out, out_format, plot, crop, plan_options,
+                           files)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         verb = "applies" if len(given) == 1 else "apply"
@@ -100,12 +109,24 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
+    smoothed = None
+    if smooth and result:
+        from ..geometry import path_length
+        from ..smoothing import shortcut, smooth_path
+
+        o = planner.options
+        pulled = shortcut(grid, result.path, nodes=o.nodes, corner_cutting=o.corner_cutting)
+        smoothed = smooth_path(grid, pulled, clearance=0.0 if clearance is None else clearance, nodes=o.nodes)
+        record["smoothed"] = {"path": smoothed.tolist(), "length": path_length(smoothed),
+                              "clearance": 0.0 if clearance is None else clearance}
     if _is_stdout(out) or _is_stdout(plot):
         pass  # standard output carries the file instead of the summary
     elif as_json:
         click.echo(json.dumps(record))
     else:
         click.echo(_summary(result, planner))
+        if smoothed is not None:
+            click.echo(f"smoothed    {record['smoothed']['length']:.6g} long, {len(smoothed)} points")
         if result.goal_index is not None:
             click.echo(f"goal        {','.join(map(str, result.path[-1].tolist()))} (--goal number {result.goal_index + 1})")
     if out is not None:
@@ -116,12 +137,16 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
         from ..viz import animate_search, plot_plan, save_figure
 
         o = planner.options
-        title = _title(grid, f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours", result)
+        if o.spec.path_kind == "polyline":
+            title = _title(grid, f"{o.algorithm}, {o.nodes}", result)
+        else:
+            title = _title(grid, f"{o.algorithm}, {o.effective_heuristic}, {o.neighborhood} neighbours", result)
         shown_goal = goal if not isinstance(goal, list) else tuple(result.path[-1]) if result else None
         if plot_format == ".gif":
             animate_search(grid, result, files["--plot"], title=title, start=start, goal=shown_goal, crop=crop)
         else:
-            save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title, crop=crop), files["--plot"])
+            save_figure(plot_plan(grid, result, start=start, goal=shown_goal, title=title, crop=crop,
+                                  smoothed=smoothed), files["--plot"])
     return EXIT_OK if result else EXIT_NO_PATH
 
 
@@ -137,13 +162,14 @@ def _title(grid, what: str, result, length_m: float | None = None) -> str:
 
 
 def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, simplify, as_json, out, out_format, plot, crop, plan_options, files) -> int:
+                cost_scaling, simplify, smooth, clearance, as_json, out, out_format, plot, crop, plan_options,
+                files) -> int:
     from ..robot import WorldPlanner
 
     planner = WorldPlanner(grid, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
-                         simplify=simplify)
+                         simplify=simplify, smooth=smooth, clearance_m=clearance)
     record = route.to_dict()
     if _is_stdout(out) or _is_stdout(plot):
         pass  # standard output carries the file instead of the summary

@@ -10,7 +10,8 @@ import numpy as np
 from ..geometry import line_cells, line_of_sight, segment_cells
 from ..grid import Grid
 
-__all__ = ["simplify_path", "shortcut_path", "path_to_world", "world_decimals", "MAX_WORLD_DECIMALS"]
+__all__ = ["simplify_path", "shortcut_path", "path_to_world", "world_decimals", "MAX_WORLD_DECIMALS",
+           "points_to_world"]
 
 # Waypoints in metres are rounded to the decimals the map's own numbers need, at most this many.
 MAX_WORLD_DECIMALS = 9
@@ -162,3 +163,15 @@ def path_to_world(grid: Grid, path: np.ndarray) -> np.ndarray:
         return np.zeros((0, 2))
     x, y = grid.cell_to_world(path[:, 0], path[:, 1])
     return np.column_stack([x, y]).round(world_decimals(grid))
+
+
+
+
+def points_to_world(grid: Grid, points: np.ndarray) -> np.ndarray:
+    """Continuous ``(row, col)`` points (cell centres at integers, e.g. a smoothed path) -> ``(x, y)`` metres."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    res = grid.resolution
+    if res is None:
+        grid.cell_to_world(0, 0)  # raises, naming the fix
+    ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    return np.column_stack([ox + (points[:, 1] + 0.5) * res, oy + (grid.rows - points[:, 0] - 0.5) * res])

@@ -25,7 +25,7 @@ from ..planner import Planner
 from ..result import PlanResult, PlanStatus
 from .connectivity import free_labels
 from .costmap import DEFAULT_COST_SCALING, DEFAULT_COST_WEIGHT, check_metres, clearance_cells_squared, inflate
-from .postprocess import path_to_world, shortcut_path
+from .postprocess import path_to_world, points_to_world, shortcut_path
 
 __all__ = ["WorldPlan", "WorldPlanner", "plan_world", "segment_cells", "world_to_grid_point"]
 
@@ -97,11 +97,12 @@ class WorldPlan:
         ``(x, y)`` in metres of the path's cell centres, start first, rounded to
         the decimals the map's origin and resolution need; with
         ``simplify=True`` only the corners of straight segments that keep the
-        robot's clearance (:func:`gridnav.robot.shortcut_path`). Empty without a
-        path.
+        robot's clearance (:func:`gridnav.robot.shortcut_path`); with
+        ``smooth=True`` the smoothed points (not rounded). Empty without a path.
     length_m : float
         Length in metres of the polyline through the waypoints (``nan`` without
-        a path): ``result.length * resolution``, or less with ``simplify=True``.
+        a path): ``result.length * resolution``, or less with ``simplify=True``
+        or ``smooth=True`` (the smoothed path is never longer than the plan's).
     grid, map : Grid
         The inflated grid the plan was made on, and the grid before inflation.
     start_xy, goal_xy : (x, y)
@@ -115,6 +116,11 @@ class WorldPlan:
         Whether the goal was moved to a reachable free cell (``goal_tolerance_m``);
         ``goal_offset_m`` is the distance from the goal point to the goal cell's centre.
     robot_radius_m : float
+    smoothed : bool
+        Whether the waypoints are the shortcut and smoothed path (``smooth=True``).
+    clearance_m : float or None
+        With ``smoothed``: the clearance every new segment keeps from the map's
+        blocked and unknown cells, in metres.
     reason : str or None
         Why a start or goal could not be moved as asked, when it could not.
     """
@@ -134,6 +140,8 @@ class WorldPlan:
     goal_adjusted: bool = False
     goal_offset_m: float = 0.0
     reason: str | None = None
+    smoothed: bool = False
+    clearance_m: float | None = None
 
     def __bool__(self) -> bool:
         return bool(self.result)
@@ -154,6 +162,9 @@ class WorldPlan:
         })
         if self.reason is not None:
             record["reason"] = self.reason
+        if self.smoothed:
+            record["smoothed"] = True
+            record["clearance_m"] = self.clearance_m
         record["waypoints"] = self.waypoints.tolist()
         record["length_m"] = None if not self.result.found else float(self.length_m)
         return record
@@ -237,6 +248,11 @@ class WorldPlanner:
         self.grid = inflate(grid, robot_radius_m, inflation_radius_m=inflation_radius_m,
                             cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight)
         self.planner = Planner(self.grid, **plan_options)
+        if self.planner.options.nodes != "centers":
+            raise InvalidRequestError(
+                f"a robot plans between cell centres (the map frame's cells); nodes={self.planner.options.nodes!r} "
+                "is for grid-corner benchmarks: leave nodes at 'centers'"
+            )
         self._labels: np.ndarray | None = None
         self._clearance: np.ndarray | None = None
 
@@ -273,6 +289,8 @@ class WorldPlanner:
         goal_tolerance_m: float | None = None,
         start_escape_m: float | None = None,
         simplify: bool = False,
+        smooth: bool = False,
+        clearance_m: float | None = None,
     ) -> WorldPlan:
         """Plan from ``start_xy`` to ``goal_xy`` (map-frame metres).
 
@@ -299,8 +317,19 @@ class WorldPlanner:
         inflated grid, at least the robot's radius from every blocked cell
         centre of the map, and no nearer the walls than the cells it replaces
         where there are inflation costs; ``length_m`` is then their length.
+
+        ``smooth=True`` post-processes the plan (:mod:`gridnav.smoothing`):
+        string pulling with line of sight on the inflated grid
+        (:func:`gridnav.smoothing.shortcut`), then Chaikin corner cutting
+        (:func:`gridnav.smoothing.smooth_path`) in which every new segment
+        keeps ``clearance_m`` metres (default: the robot's radius) from the
+        map's own blocked and unknown cells, exactly measured. Neither step
+        lengthens the path or enters a blocked or unknown cell.
         """
         start_pt = _point("start_xy", start_xy)
+        clearance = check_metres("clearance_m", clearance_m, allow_none=True)
+        if clearance is not None and not smooth:
+            raise InvalidRequestError("clearance_m applies to smoothing: pass smooth=True with it")
         goal_pt = _point("goal_xy", goal_xy)
         tolerance = check_metres("goal_tolerance_m", goal_tolerance_m, allow_none=True, allow_inf=True)
         escape = check_metres("start_escape_m", start_escape_m, allow_none=True, allow_inf=True)
@@ -336,15 +365,25 @@ class WorldPlanner:
 
         # 3) Plan on the inflated grid with the core planner.
         result = self.planner.plan(start, goal)
-        path = self._shortcut(result.path) if simplify and result.found else result.path
-        waypoints = path_to_world(grid, path)
-        length = float(result.length) if path is result.path else path_length(path)
-        length_m = length * grid.resolution if result.found else float("nan")  # type: ignore[operator]
+        if smooth and result.found:
+            from ..smoothing import shortcut, smooth_path
+
+            clearance = self.robot_radius_m if clearance is None else clearance
+            pulled = shortcut(grid, result.path, corner_cutting=self.planner.options.corner_cutting)
+            points = smooth_path(self.map, pulled, clearance=clearance / grid.resolution)  # type: ignore[operator]
+            waypoints = points_to_world(grid, points)
+            length_m = path_length(points) * grid.resolution  # type: ignore[operator]
+        else:
+            path = self._shortcut(result.path) if simplify and result.found else result.path
+            waypoints = path_to_world(grid, path)
+            length = float(result.length) if path is result.path else path_length(path)
+            length_m = length * grid.resolution if result.found else float("nan")  # type: ignore[operator]
         return WorldPlan(
             result, waypoints, length_m, grid, self.map, start_xy=start_pt, goal_xy=goal_pt,
             start_cell=start, goal_cell=goal, robot_radius_m=self.robot_radius_m,
             start_escaped=escaped, start_moved_m=moved, goal_adjusted=adjusted, goal_offset_m=offset,
             reason="; ".join(reasons) if reasons else None,
+            smoothed=bool(smooth and result.found), clearance_m=clearance if smooth and result.found else None,
         )
 
 
@@ -362,6 +401,8 @@ def plan_world(
     goal_tolerance_m: float | None = None,
     start_escape_m: float | None = None,
     simplify: bool = False,
+    smooth: bool = False,
+    clearance_m: float | None = None,
     inflation_radius_m: float | None = None,
     cost_scaling_factor: float = DEFAULT_COST_SCALING,
     cost_weight: float = DEFAULT_COST_WEIGHT,
@@ -378,4 +419,4 @@ def plan_world(
                            cost_scaling_factor=cost_scaling_factor, cost_weight=cost_weight, unknown=unknown,
                            **plan_options)
     return planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance_m, start_escape_m=start_escape_m,
-                        simplify=simplify)
+                        simplify=simplify, smooth=smooth, clearance_m=clearance_m)
