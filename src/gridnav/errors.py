@@ -22,6 +22,7 @@ __all__ = [
     "OutOfBoundsError",
     "InvalidGridError",
     "MapFormatError",
+    "RecordsFormatError",
     "MissingDependencyError",
     "GridnavWarning",
 ]
@@ -100,3 +101,10 @@ class MapFormatError(GridnavError, ValueError):
         if key is not None:
             where += f"key {key!r}: "
         super().__init__(where + message)
+
+
+class RecordsFormatError(MapFormatError):
+    """A benchmark run file (JSON Lines) is malformed, or cannot be resumed with the options given.
+
+    The message starts with the file's path and line, like :class:`MapFormatError`.
+    """

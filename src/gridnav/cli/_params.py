@@ -59,9 +59,15 @@ def _click_type(option: Option) -> Any:
     return option.kind
 
 
-def planning_options(command: Any) -> Any:
-    """Add one flag per planning option of :data:`gridnav.options.OPTIONS`: its choices, default and help."""
-    for option in reversed(OPTIONS.values()):
+def planning_options(command: Any = None, *, exclude: tuple[str, ...] = ()) -> Any:
+    """Add one flag per planning option of :data:`gridnav.options.OPTIONS`: its choices, default and help.
+
+    ``@planning_options(exclude=("algorithm",))`` leaves out the named options
+    (for a command that declares its own flag for them).
+    """
+    if command is None:
+        return lambda f: planning_options(f, exclude=exclude)
+    for option in reversed([o for o in OPTIONS.values() if o.name not in exclude]):
         command = click.option(
             option.flag, option.name, type=_click_type(option), default=option.default,
             show_default=option.default is not None, help=option.help,

@@ -19,6 +19,9 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
+@click.option("--scen", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Take --start and --goal from query --index of this Moving AI .scen file (x, y become ROW,COL).")
+@click.option("--index", type=click.IntRange(min=0), default=None, help="Which query of --scen, from 0.")
 @click.option("--start-xy", type=POINT, default=None, help="Start in map metres as X,Y (with --goal-xy, --robot-radius).")
 @click.option("--goal-xy", type=POINT, default=None, help="Goal in map metres as X,Y.")
 @click.option("--robot-radius", type=click.FloatRange(min=0), default=None,
@@ -40,7 +43,7 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
               help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
                    ".yaml nav_msgs/Path).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
-def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
+def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
                  inflation_radius, cost_scaling, unknown, simplify, as_json, out, plot, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
     goal = None if not goal else goal[0] if len(goal) == 1 else list(goal)  # several --goal: the cheapest
@@ -48,6 +51,10 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     from ..io.atomic import atomic_write_text
     from ..planner import Planner
 
+    scenario = None
+    if scen is not None or index is not None:
+        scenario = _scenario(scen, index, start, goal, start_xy, goal_xy)
+        start, goal = scenario.start, scenario.goal
     cell_form = start is not None or goal is not None
     world_form = start_xy is not None or goal_xy is not None
     if cell_form and world_form:
@@ -76,6 +83,10 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     check_writable(out, "--out")
     check_writable(plot, "--plot")
     grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
+    if scenario is not None and (scenario.height, scenario.width) != grid.shape:
+        raise click.BadParameter(f"query {index} of {str(scen)!r} is for a {scenario.width}x{scenario.height} map "
+                                 f"({scenario.map_name}), but {str(map_path)!r} is {grid.cols}x{grid.rows}",
+                                 param_hint="--scen")
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
@@ -132,6 +143,21 @@ def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start
             title += f", {route.length_m:.2f} m"
         save_figure(plot_world_plan(route, title=title), plot)
     return EXIT_OK if route else EXIT_NO_PATH
+
+
+def _scenario(scen, index, start, goal, start_xy, goal_xy):
+    """Query ``index`` of the scenario file ``scen`` (its cells already (row, col))."""
+    from ..io import load_scenarios
+
+    if scen is None or index is None:
+        raise click.UsageError("--scen FILE and --index N go together")
+    if any(v is not None for v in (start, goal, start_xy, goal_xy)):
+        raise click.UsageError("--scen/--index give the start and goal; leave out --start, --goal, --start-xy, --goal-xy")
+    scenarios = load_scenarios(scen)
+    if index >= len(scenarios):
+        raise click.BadParameter(f"{index}: {str(scen)!r} has {len(scenarios)} queries (0..{len(scenarios) - 1})",
+                                 param_hint="--index")
+    return scenarios[index]
 
 
 def _summary(result) -> str:

@@ -152,10 +152,6 @@ def run_map(task: MapTask, engines: Iterable[str] | None = None) -> dict[str, An
     return record
 
 
-def _init_worker() -> None:
-    warm_up(_engines())
-
-
 def run_sweep(
     maps: int,
     seed: int,
@@ -171,22 +167,14 @@ def run_sweep(
     first). ``progress(iterable, total)`` wraps the stream of finished maps
     (e.g. a tqdm bar). The records do not depend on ``jobs``, apart from times.
     """
+    from .executors import open_executor
+
     tasks = [MapTask(size, float(d), k, seed) for size in sizes for d in densities for k in range(maps)]
     order = {task.name: i for i, task in enumerate(tasks)}
     wrap = progress or (lambda it, total: it)
-    records: list[dict[str, Any]] = []
-    if jobs <= 1:
-        for record in wrap((run_map(t) for t in tasks), len(tasks)):
-            records.append(record)
-    else:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        context = multiprocessing.get_context("spawn")  # no fork of a process that may hold threads
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=_init_worker) as pool:
-            futures = [pool.submit(run_map, t) for t in sorted(tasks, key=lambda t: -t.size)]
-            for future in wrap(as_completed(futures), len(futures)):
-                records.append(future.result())
+    queue = tasks if jobs <= 1 else sorted(tasks, key=lambda t: -t.size)  # the long maps start first
+    with open_executor(workers=max(1, jobs)) as executor:  # each worker warms its engines on its first map
+        records = list(wrap(executor.imap_unordered(run_map, queue), len(queue)))
     records.sort(key=lambda r: order[r["name"]])
     return records
 
