@@ -108,8 +108,11 @@ class DaskExecutor(Executor):
         self._cluster = None
         if address == "local":
             # One thread per worker: the kernels hold the GIL, and timings stay per core.
+            import logging
+
             self._cluster = distributed.LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                silence_logs=logging.ERROR,  # its start-up and shutdown chatter is not the run's output
             )
             self._client = distributed.Client(self._cluster, timeout=timeout_s)
         else:

@@ -176,12 +176,12 @@ def load_scenario_files(paths: Iterable[str | Path], maps_dir: str | Path | None
 def _check_options(options: dict[str, Any]) -> dict[str, Any]:
     from ..options import OPTIONS
 
-    checked = {}
-    for name, value in options.items():
+    for name in options:
         if name == "algorithm" or name not in OPTIONS:
             raise UnknownOptionError("planning option", name, [o for o in OPTIONS if o != "algorithm"])
-        checked[name] = OPTIONS[name].check(value)
-    return checked
+    # Every option, defaults filled in: the same run is the same header, however it was asked for.
+    return {name: option.check(options.get(name, option.default)) for name, option in OPTIONS.items()
+            if name != "algorithm"}
 
 
 def _accepted(algorithms: Sequence[str], options: dict[str, Any]) -> tuple[list[str], dict[str, str]]:

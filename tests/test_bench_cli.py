@@ -1,0 +1,167 @@
+"""``gridnav bench``, ``gridnav bench-report`` and ``gridnav plan --scen``: output, files, exit codes."""
+
+from __future__ import annotations
+
+import json
+import statistics
+
+import pytest
+
+from gridnav.experiments.records import read_run
+from gridnav.registry import AlgorithmSpec, register_algorithm, unregister_algorithm
+
+from conftest import require_shared_data, run_cli
+from test_bench_runner import write_scenario_set
+
+
+@pytest.fixture
+def scenario_set(tmp_path):
+    folder = tmp_path / "set"
+    folder.mkdir()
+    write_scenario_set(folder, queries=20)
+    return folder
+
+
+def test_bench_writes_records_gppc_csv_and_prints_a_summary(scenario_set, tmp_path, capsys):
+    out, csv = tmp_path / "runs.jsonl", tmp_path / "result.csv"
+    code, stdout, stderr = run_cli(["bench", scenario_set, "--algorithm", "astar,greedy", "--out", out,
+                                    "--gppc-csv", csv, "--chunk-size", "9"], capsys)
+    assert code == 0, stderr
+    assert stderr == ""                                   # no progress bar when stderr is not a terminal
+    lines = stdout.splitlines()
+    assert lines[0].split()[:5] == ["map", "algorithm", "queries", "solved", "optimal"]
+    assert [line.split()[:4] for line in lines[1:7]] == [
+        ["random-0", "astar", "20", "20"], ["random-0", "greedy", "20", "20"], ["random-1", "astar", "20", "20"],
+        ["random-1", "greedy", "20", "20"], ["(all)", "astar", "40", "40"], ["(all)", "greedy", "40", "40"]]
+    assert lines[7].startswith("80 queries (80 planned now, 0 already recorded): ")
+    assert "0 broken promises" in lines[7]
+    assert lines[8:] == [f"records: {out}", f"GPPC csv: {tmp_path / 'result-astar.csv'}",
+                         f"GPPC csv: {tmp_path / 'result-greedy.csv'}"]
+    headers, records = read_run(out)
+    assert len(records) == 80 and headers[0]["chunk_size"] == 9
+    # run again: everything is recorded already
+    code, stdout, _ = run_cli(["bench", scenario_set, "--algorithm", "astar,greedy", "--out", out], capsys)
+    assert code == 0 and "80 queries (0 planned now, 80 already recorded)" in stdout
+
+
+def test_bench_shows_progress_when_asked(scenario_set, capsys):
+    code, _, stderr = run_cli(["bench", scenario_set, "--progress", "--sample", "3"], capsys)
+    assert code == 0 and "query" in stderr and "6/6" in stderr
+
+
+def test_bench_reports_a_refused_algorithm_and_runs_the_others(scenario_set, capsys):
+    register_algorithm(AlgorithmSpec("eight_only", "A* on 8 neighbours only",
+                                     reference="gridnav.search.best_first:AStar", neighborhoods=(8,)))
+    try:
+        code, stdout, stderr = run_cli(["bench", scenario_set, "--algorithm", "eight_only,astar",
+                                        "--neighborhood", "4"], capsys)
+    finally:
+        unregister_algorithm("eight_only")
+    assert code == 0
+    assert stderr == "gridnav: bench: skipping eight_only: algorithm 'eight_only' supports neighborhood 8 only, got 4\n"
+    assert "eight_only" not in stdout and "40 valid" in stdout
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--algorithm", "astar,astra"], "unknown algorithm 'astra'; valid values: astar, dijkstra"),
+    (["--dask", "nowhere"], "'nowhere' is neither 'local' nor a scheduler address"),
+    (["--baseline", "bfs"], "'bfs' is not among --algorithm astar"),
+    (["--workers", "0"], "--workers"),
+    (["--out", "missing-dir/runs.jsonl"], "does not exist; create it first"),
+    (["--heuristic", "manhatan"], "--heuristic"),
+])
+def test_bench_bad_options_are_one_line_errors(scenario_set, capsys, argv, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, stdout, stderr = run_cli(["bench", scenario_set, *argv], capsys)
+    assert code == 2 and stdout == ""
+    assert stderr.count("\n") == 1 and stderr.startswith("gridnav: error: ") and message in stderr, stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["set"]
+
+
+def test_bench_on_a_malformed_scenario_file_writes_nothing(scenario_set, tmp_path, capsys):
+    scen = scenario_set / "random-1.map.scen"
+    lines = scen.read_text().splitlines()
+    lines[7] = lines[7].replace("\t", " ", 1).rsplit("\t", 1)[0]
+    scen.write_text("\n".join(lines) + "\n")
+    out, csv = tmp_path / "runs.jsonl", tmp_path / "result.csv"
+    code, stdout, stderr = run_cli(["bench", scenario_set, "--out", out, "--gppc-csv", csv], capsys)
+    assert code == 2 and stdout == ""
+    assert stderr == f"gridnav: error: {scen}:8: expected 9 fields (bucket map width height start_x start_y goal_x " \
+                     "goal_y length), found 8\n"
+    assert not out.exists() and not csv.exists()
+
+
+def test_bench_report_summarizes_and_draws(scenario_set, tmp_path, capsys):
+    out = tmp_path / "runs.jsonl"
+    assert run_cli(["bench", scenario_set, "--algorithm", "astar,greedy,bfs", "--out", out], capsys)[0] == 0
+    code, stdout, stderr = run_cli(["bench-report", out, "--json", "--baseline", "greedy"], capsys)
+    assert code == 0, stderr
+    rows = json.loads(stdout)
+    _, records = read_run(out)
+    for row in rows:
+        mine = [r for r in records if r["algorithm"] == row["algorithm"]
+                and (row["map"] == "(all)" or r["map"].endswith(f"/{row['map']}.map"))]
+        assert row["queries"] == len(mine) and row["solved"] == sum(r["status"] == "FOUND" for r in mine)
+        assert row["optimal"] + row["suboptimal"] == row["queries"]
+        assert row["median_ms"] == pytest.approx(1e3 * statistics.median(r["time_s"] for r in mine))
+        assert row["expansions_per_s"] == pytest.approx(sum(r["expanded"] for r in mine) / sum(r["time_s"] for r in mine))
+        base = {(r["scen"], r["index"]): r["time_s"] for r in records if r["algorithm"] == "greedy"}
+        assert row["speedup"] == pytest.approx(sum(base[(r["scen"], r["index"])] for r in mine)
+                                               / sum(r["time_s"] for r in mine))
+    report = tmp_path / "report"
+    code, stdout, stderr = run_cli(["bench-report", out, "--out", report], capsys)
+    assert code == 0, stderr
+    assert stdout.splitlines()[-1] == (f"report written to {report / 'report.md'} (time_vs_length.png, "
+                                       "suboptimality.png, summary.json, report.md)")
+    text = (report / "report.md").read_text()
+    assert "| map | algorithm | queries |" in text and "![" in text and "(all)" in text
+    for png in ("time_vs_length.png", "suboptimality.png"):
+        assert (report / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = json.loads((report / "summary.json").read_text())
+    assert len(summary["sessions"]) == 1 and len(summary["rows"]) == len(rows)
+
+
+def test_bench_report_bad_files_are_one_line_errors(tmp_path, capsys):
+    code, _, stderr = run_cli(["bench-report", tmp_path / "absent.jsonl"], capsys)
+    assert code == 2 and "absent.jsonl" in stderr and stderr.count("\n") == 1
+    broken = tmp_path / "broken.jsonl"
+    broken.write_text('{"kind": "header", "schema": "gridnav.bench/1"}\n{"kind": "query"}\n')
+    code, _, stderr = run_cli(["bench-report", broken], capsys)
+    assert code == 2 and f"{broken}:2: query record without map, scen" in stderr
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    code, _, stderr = run_cli(["bench-report", empty], capsys)
+    assert code == 2 and "holds no query records yet" in stderr
+
+
+def test_plan_takes_a_query_of_a_scenario_file(capsys):
+    folder = require_shared_data("movingai")
+    scen = folder / "den312d.map.scen"
+    fields = scen.read_text().splitlines()[1 + 200].split("\t")
+    code, stdout, stderr = run_cli(["plan", folder / "den312d.map", "--scen", scen, "--index", "200", "--json"],
+                                   capsys)
+    assert code == 0, stderr
+    result = json.loads(stdout)
+    x0, y0, x1, y1 = (int(v) for v in fields[4:8])
+    assert result["path"][0] == [y0, x0] and result["path"][-1] == [y1, x1]
+    from gridnav import load_scenarios
+
+    assert abs(result["length"] - float(fields[8])) <= load_scenarios(scen)[200].length_tolerance
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--index", "999"], "999: "),
+    ([], "--scen FILE and --index N go together"),
+    (["--index", "0", "--start", "1,1", "--goal", "2,2"], "leave out --start"),
+])
+def test_plan_scenario_errors(capsys, extra, message):
+    folder = require_shared_data("movingai")
+    code, _, stderr = run_cli(["plan", folder / "arena.map", "--scen", folder / "arena.map.scen", *extra], capsys)
+    assert code == 2 and message in stderr and stderr.count("\n") == 1
+
+
+def test_plan_refuses_a_scenario_of_another_map(capsys):
+    folder = require_shared_data("movingai")
+    code, _, stderr = run_cli(["plan", folder / "den312d.map", "--scen", folder / "arena.map.scen", "--index", "3"],
+                              capsys)
+    assert code == 2 and "is for a 49x49 map (maps/dao/arena.map)" in stderr
