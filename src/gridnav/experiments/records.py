@@ -18,6 +18,7 @@ import csv
 import io
 import json
 import os
+import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -69,7 +70,7 @@ HEADER_FIELDS: dict[str, str] = {
     "cpu": "processor model",
     "cpus": "CPUs the process may use",
     "load_average": "1, 5 and 15 minute load averages when the session started (null where unknown)",
-    "algorithms": "the algorithms asked for",
+    "algorithms": "the algorithms that run (those refusing the options are in refused)",
     "refused": "algorithm -> why it cannot run with these options (those are skipped)",
     "options": "the planning options shared by every algorithm",
     "scenario_files": "the scenario files of the run",
@@ -154,20 +155,32 @@ def cut_partial_line(path: str | Path) -> bool:
 
 
 class RunWriter:
-    """Appends records to a run file, one JSON object per line, flushed and synced per :meth:`write`."""
+    """Appends records to a run file, one JSON object per line.
 
-    def __init__(self, path: str | Path):
+    Each :meth:`write` is flushed to the operating system at once, so a run
+    that is interrupted or killed keeps every record written; it is synced to
+    the disk at most every ``sync_every_s`` seconds (a sync costs milliseconds)
+    and on :meth:`close`.
+    """
+
+    def __init__(self, path: str | Path, sync_every_s: float = 10.0):
         self.path = Path(path)
+        self.sync_every_s = sync_every_s
         self._handle = open(self.path, "a", encoding="utf-8")
+        self._synced = time.monotonic()
 
     def write(self, records: Iterable[dict[str, Any]]) -> None:
         text = "".join(json.dumps(r, allow_nan=False, separators=(", ", ": ")) + "\n" for r in records)
         self._handle.write(text)
         self._handle.flush()
-        os.fsync(self._handle.fileno())
+        if time.monotonic() - self._synced >= self.sync_every_s:
+            os.fsync(self._handle.fileno())
+            self._synced = time.monotonic()
 
     def close(self) -> None:
         if not self._handle.closed:
+            self._handle.flush()
+            os.fsync(self._handle.fileno())
             self._handle.close()
 
     def __enter__(self) -> "RunWriter":

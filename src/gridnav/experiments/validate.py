@@ -90,11 +90,11 @@ def _as_nodes(path: Any) -> np.ndarray | str:
 
 
 def _ends(points: np.ndarray, start: Sequence[int], goal: Sequence[int]) -> str | None:
-    first, last = tuple(int(v) for v in points[0]), tuple(int(v) for v in points[-1])
-    if first != tuple(int(v) for v in start):
-        return f"path starts at {first}, not at the start {tuple(int(v) for v in start)}"
-    if last != tuple(int(v) for v in goal):
-        return f"path ends at {last}, not at the goal {tuple(int(v) for v in goal)}"
+    first, last = points[0].tolist(), points[-1].tolist()
+    if first[0] != start[0] or first[1] != start[1]:
+        return f"path starts at {tuple(first)}, not at the start {tuple(int(v) for v in start)}"
+    if last[0] != goal[0] or last[1] != goal[1]:
+        return f"path ends at {tuple(last)}, not at the goal {tuple(int(v) for v in goal)}"
     return None
 
 
@@ -110,39 +110,51 @@ def check_cell_path(blocked: np.ndarray, path: Any, start: Sequence[int], goal: 
     why = _ends(points, start, goal)
     if why:
         return _bad(why)
+    # The usual case, a legal path, in a few whole-array steps; the reason of a fault is found below.
     rows, cols = blocked.shape
-    r, c = points[:, 0], points[:, 1]
-    off = np.flatnonzero((r < 0) | (r >= rows) | (c < 0) | (c >= cols))
-    if len(off):
-        return _bad(f"point {off[0]} {tuple(points[off[0]].tolist())} is off the {rows}x{cols} map")
-    on_wall = np.flatnonzero(blocked[r, c])
-    if len(on_wall):
-        return _bad(f"point {on_wall[0]} {tuple(points[on_wall[0]].tolist())} is a blocked cell")
-    dr, dc = np.diff(r), np.diff(c)
-    reach = np.maximum(np.abs(dr), np.abs(dc))
-    wrong = np.flatnonzero(reach != 1)
-    if len(wrong):
-        k = wrong[0]
-        what = "repeats its cell" if reach[k] == 0 else "is not a move to a neighbour"
-        return _bad(f"step {k} {tuple(points[k].tolist())} -> {tuple(points[k + 1].tolist())} {what}")
-    diagonal = (dr != 0) & (dc != 0)
-    if neighborhood == 4 and diagonal.any():
-        k = np.flatnonzero(diagonal)[0]
-        return _bad(f"step {k} {tuple(points[k].tolist())} -> {tuple(points[k + 1].tolist())} is diagonal "
-                    "with 4 neighbours")
-    if corner_cutting != "always" and diagonal.any():
-        k = np.flatnonzero(diagonal)
-        side_a = blocked[r[k] + dr[k], c[k]]          # the cell beside the step in the row direction
-        side_b = blocked[r[k], c[k] + dc[k]]          # and in the column direction
-        cut = side_a | side_b if corner_cutting == "never" else side_a & side_b
-        if cut.any():
-            i = int(np.flatnonzero(cut)[0])
-            s = int(k[i])
-            side = (int(r[s] + dr[s]), int(c[s])) if side_a[i] else (int(r[s]), int(c[s] + dc[s]))
-            return _bad(f"step {s} {tuple(points[s].tolist())} -> {tuple(points[s + 1].tolist())} cuts the corner "
-                        f"of blocked {side} (corner_cutting {corner_cutting})")
-    diagonals = int(np.count_nonzero(diagonal))
-    return PathCheck(True, (len(dr) - diagonals) + diagonals * ROOT2)
+    if points.min() >= 0 and not (points >= np.array(blocked.shape)).any():
+        flat = points[:, 0] * cols + points[:, 1]
+        cells = blocked.reshape(-1)
+        move = points[1:] - points[:-1]
+        step = np.abs(move)
+        orthogonal = step[:, 0] ^ step[:, 1]             # one coordinate changes by 1, the other not
+        diagonal = step[:, 0] & step[:, 1]               # both change by 1
+        diagonals = int(np.count_nonzero(diagonal))
+        if (not cells[flat].any() and step.max(initial=1) == 1
+                and int(np.count_nonzero(orthogonal)) + diagonals == len(step)):
+            legal = diagonals == 0 or (neighborhood == 8 and corner_cutting == "always")
+            if not legal and neighborhood == 8:
+                on = diagonal.astype(bool)
+                dc = move[:, 1][on]
+                side_a = cells[flat[1:][on] - dc]         # (r2, c): the cell beside the step, rowwise
+                side_b = cells[flat[:-1][on] + dc]        # (r, c2): and columnwise
+                legal = not (side_a | side_b).any() if corner_cutting == "never" else not (side_a & side_b).any()
+            if legal:
+                return PathCheck(True, (len(step) - diagonals) + diagonals * ROOT2)
+    return _bad(_cell_fault(blocked, points, neighborhood, corner_cutting))
+
+
+def _cell_fault(blocked: np.ndarray, points: np.ndarray, neighborhood: int, corner_cutting: str) -> str:
+    """The first rule a cell path breaks, in words."""
+    rows, cols = blocked.shape
+    for k, (r, c) in enumerate(points.tolist()):
+        if not (0 <= r < rows and 0 <= c < cols):
+            return f"point {k} {(r, c)} is off the {rows}x{cols} map"
+        if blocked[r, c]:
+            return f"point {k} {(r, c)} is a blocked cell"
+    for k, ((r, c), (r2, c2)) in enumerate(zip(points[:-1].tolist(), points[1:].tolist())):
+        dr, dc = r2 - r, c2 - c
+        step = f"step {k} {(r, c)} -> {(r2, c2)}"
+        if max(abs(dr), abs(dc)) != 1:
+            return f"{step} {'repeats its cell' if dr == dc == 0 else 'is not a move to a neighbour'}"
+        if dr and dc:
+            if neighborhood == 4:
+                return f"{step} is diagonal with 4 neighbours"
+            sides = [(r2, c), (r, c2)]                 # the cells beside the step
+            shut = [cell for cell in sides if blocked[cell]]
+            if (corner_cutting == "never" and shut) or (corner_cutting == "one" and len(shut) == 2):
+                return f"{step} cuts the corner of blocked {shut[0]} (corner_cutting {corner_cutting})"
+    raise AssertionError("a path judged illegal breaks no rule")  # the two checks disagree: a bug here
 
 
 # ------------------------------------------------------------------- any-angle polylines
