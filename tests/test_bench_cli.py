@@ -165,3 +165,27 @@ def test_plan_refuses_a_scenario_of_another_map(capsys):
     code, _, stderr = run_cli(["plan", folder / "den312d.map", "--scen", folder / "arena.map.scen", "--index", "3"],
                               capsys)
     assert code == 2 and "is for a 49x49 map (maps/dao/arena.map)" in stderr
+
+
+def test_benchmarks_page_lists_every_record_field_and_its_example_runs(monkeypatch):
+    import doctest
+    import re
+
+    from conftest import ROOT
+    from gridnav.experiments.records import HEADER_FIELDS, QUERY_FIELDS
+
+    page = (ROOT / "docs" / "benchmarks.md").read_text()
+    tables = re.findall(r"\| field \| meaning \|\n\|---\|---\|\n((?:\|.*\|\n)+)", page)
+    assert len(tables) == 2
+    for table, fields in zip(tables, (QUERY_FIELDS, HEADER_FIELDS)):
+        assert [line.split("`")[1] for line in table.splitlines()] == list(fields)
+    require_shared_data("movingai", "arena.map.scen")
+    monkeypatch.chdir(ROOT)  # the page names the data where a checkout finds it
+    from conftest import shared_data_dir
+
+    text = page.replace("../shared/data", str(shared_data_dir()))
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest(text, {}, "benchmarks.md", "docs/benchmarks.md", 0)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    runner.run(test)
+    assert runner.failures == 0 and runner.tries >= 3

@@ -32,15 +32,27 @@ def grids(draw, max_side=9):
     return np.random.default_rng(seed).random((rows, cols)) < density
 
 
+KING = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+
+
 @st.composite
 def walks(draw, blocked):
-    """A sequence of cells, each a king move (or a jump, or a stay) from the last, on or near the grid."""
+    """A sequence of cells, mostly king moves onto free cells (the corner rule not heeded), sometimes
+    anything: a jump, a stay, a step off the map or onto a wall."""
     rows, cols = blocked.shape
-    r, c = draw(st.integers(-1, rows)), draw(st.integers(-1, cols))
+    free = np.argwhere(~blocked)
+    if len(free) and draw(st.booleans()):
+        r, c = (int(v) for v in free[draw(st.integers(0, len(free) - 1))])
+    else:
+        r, c = draw(st.integers(-1, rows)), draw(st.integers(-1, cols))
     path = [(r, c)]
     for _ in range(draw(st.integers(0, 12))):
-        dr, dc = draw(st.sampled_from([(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1),
-                                       (0, 0), (2, 0), (1, 2)]))
+        onto_free = [(dr, dc) for dr, dc in KING
+                     if 0 <= r + dr < rows and 0 <= c + dc < cols and not blocked[r + dr, c + dc]]
+        if onto_free and draw(st.integers(0, 9)) > 0:
+            dr, dc = draw(st.sampled_from(onto_free))
+        else:
+            dr, dc = draw(st.sampled_from(KING + [(0, 0), (2, 0), (1, 2)]))
         r, c = r + dr, c + dc
         path.append((r, c))
     return np.array(path, dtype=np.int64)
