@@ -101,7 +101,11 @@ def _scenario_paths(paths: Iterable[str | Path]) -> list[Path]:
             found.append(path)
         else:
             raise MapFormatError("no such scenario file or folder; check the path", path=path)
-    unique = list(dict.fromkeys(Path(os.path.normpath(p)) for p in found))
+    unique, seen = [], set()
+    for p in found:  # a file named twice (itself and through its folder) runs once, as first named
+        if p.resolve() not in seen:
+            seen.add(p.resolve())
+            unique.append(Path(os.path.normpath(p)))
     if not unique:
         raise InvalidRequestError("no scenario file given; name .scen files or folders of them")
     return unique
