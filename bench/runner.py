@@ -109,8 +109,17 @@ def runner_serial(folder: Path, work: Path) -> tuple[float, float, int]:
     return wall, sum(r["time_s"] for r in run.records), len(run.records)
 
 
+def warm_up(folder: Path) -> None:
+    """Load the engine and read every file once, so neither contender pays for it."""
+    import gridnav
+
+    for scen in sorted(folder.glob("*.scen")):
+        s = gridnav.load_scenarios(scen)[0]
+        gridnav.Planner(gridnav.load_map(scen.parent / Path(s.map_name).name)).plan(s.start, s.goal)
+
+
 def overhead(folder: Path, work: Path, rounds: int) -> dict:
-    bare_loop(folder)                      # warm: kernels loaded, files in the page cache
+    warm_up(folder)
     bare, runner = [], []
     for k in range(rounds):
         for name, fn in (("bare", lambda: bare_loop(folder)), ("runner", lambda: runner_serial(folder, work)))[

@@ -357,6 +357,22 @@ def test_serial_processes_and_dask_give_the_same_records(scenario_set):
     assert len(serial.records) == 2 * (60 + 160)
 
 
+def test_an_existing_dask_scheduler_is_used_by_its_address(scenario_set):
+    """A scheduler on the loopback address, with one worker thread in this process, started by the test."""
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    serial = run_benchmark([scenario_set], ["astar"], progress=False, chunk_size=16)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+                      protocol="tcp://", host="127.0.0.1", silence_logs=logging.ERROR) as cluster:
+        address = cluster.scheduler_address
+        assert address.startswith("tcp://127.0.0.1:")
+        remote = run_benchmark([scenario_set], ["astar"], progress=False, chunk_size=16, dask=address)
+    assert remote.header["executor"] == {"kind": "dask", "workers": None, "address": address}
+    assert without_timing(remote.records) == without_timing(serial.records)
+
+
 def test_the_dask_address_is_checked_before_anything_runs(scenario_set):
     with pytest.raises(InvalidRequestError, match="dask must be 'local'"):
         run_benchmark([scenario_set], progress=False, dask="somewhere:8786")
