@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench mutate
+.PHONY: demo test test-fast venv clean bench mutate bench-runner
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -34,6 +34,16 @@ bench: $(STAMP)
 mutate: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[mutate]'
 	$(BIN)/python mutation/mutate.py $(MUTATE_ARGS)
+
+# The benchmark runner on the whole Moving AI dev set (executors, overhead) and a sample report;
+# run by hand, results in bench/results/.
+DATA ?= $(or $(GRIDNAV_DATA),../shared/data)
+bench-runner: $(STAMP)
+	$(BIN)/python bench/runner.py --data $(DATA)/movingai
+	rm -f bench/results/sample-runs.jsonl
+	$(BIN)/gridnav bench $(DATA)/movingai --algorithm astar,dijkstra,greedy --sample 20 --seed 1 \
+		--out bench/results/sample-runs.jsonl > bench/results/sample-summary.txt
+	$(BIN)/gridnav bench-report bench/results/sample-runs.jsonl --out bench/results/sample-report
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"
