@@ -172,7 +172,7 @@ def markdown(results: dict) -> str:
         f"{o['outside_planner_us_per_query']['bare']:.1f} us per query for the loop, "
         f"{o['outside_planner_us_per_query']['runner']:.1f} us for the runner.",
         "",
-        "Command: `.venv/bin/python bench/runner.py` (`make bench-runner`).",
+        f"Command: `{results['command']}` (`make bench-runner` runs it with the defaults).",
         "",
     ]
     return "\n".join(lines)
@@ -199,6 +199,7 @@ def main() -> None:
         executors = executor_runs(folder, work)
         over = overhead(folder, work, args.rounds)
     results = {
+        "command": " ".join([".venv/bin/python", "bench/runner.py", *sys.argv[1:]]),
         "machine": {"cpu": _cpu_model(), "cpus": os.cpu_count(), "python": platform.python_version(),
                     "numba": numba.__version__, "gridnav": gridnav.__version__, "host": platform.node()},
         "queries": executors["serial"]["queries"], "load_before": started, "load_after": load(),
