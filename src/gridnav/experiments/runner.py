@@ -19,7 +19,7 @@ same ``out`` and it plans only the queries not yet recorded.
 >>> from pathlib import Path; import tempfile
 >>> folder = Path(tempfile.mkdtemp())
 >>> _ = (folder / "tiny.map").write_text("type octile\\nheight 2\\nwidth 3\\nmap\\n...\\n.@.\\n")
->>> _ = (folder / "tiny.map.scen").write_text("version 1\\n0\\ttiny.map\\t3\\t2\\t0\\t1\\t2\\t1\\t2.82842712\\n")
+>>> _ = (folder / "tiny.map.scen").write_text("version 1\\n0\\ttiny.map\\t3\\t2\\t0\\t1\\t2\\t1\\t4.00000000\\n")
 >>> run = run_benchmark([folder], algorithms=["astar", "greedy"], progress=False)
 >>> [(r["algorithm"], r["start"], r["goal"], r["verdict"]) for r in run.records]
 [('astar', [1, 0], [1, 2], 'optimal'), ('greedy', [1, 0], [1, 2], 'optimal')]
