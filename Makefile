@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench mutate bench-runner
+.PHONY: demo test test-fast venv clean bench mutate fuzz soak bench-threads test-movingai-jps bench-runner
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -20,7 +20,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py tests/test_jps.py
 
 # Peers of the benchmark (bench extra); run by hand, results in bench/results/.
 bench: $(STAMP)
@@ -28,12 +28,29 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+	cd bench/js && npm ci --silent
+	$(BIN)/python bench/jps.py
+
+# jps and jps_plus on every Moving AI scenario (make test checks every 10th).
+test-movingai-jps: $(STAMP)
+	GRIDNAV_MOVINGAI=all $(BIN)/python -m pytest -q tests/test_jps_movingai.py
 
 # Mutation testing of the core modules (mutate extra; cosmic-ray, kernels interpreted); run by hand,
 # not in CI; results in mutation/results/. MUTATE_ARGS="--sample 0.25" runs a seeded quarter.
 mutate: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[mutate]'
 	$(BIN)/python mutation/mutate.py $(MUTATE_ARGS)
+
+# The loader fuzz tests with many more mutated files (about 20 minutes on 2 cores); not in CI.
+fuzz: $(STAMP)
+	GRIDNAV_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_fuzz_loaders.py
+
+# Threads: 2 threads against 1 on one Planner, and 10^6 queries from 2 threads (RSS, every path checked).
+bench-threads: $(STAMP)
+	$(BIN)/python bench/threads.py
+
+soak: $(STAMP)
+	$(BIN)/python bench/soak.py
 
 # The benchmark runner on the whole Moving AI dev set (executors, overhead) and a sample report;
 # run by hand, results in bench/results/.

@@ -167,6 +167,36 @@ def test_plan_refuses_a_scenario_of_another_map(capsys):
     assert code == 2 and "is for a 49x49 map (maps/dao/arena.map)" in stderr
 
 
+def test_plan_and_bench_read_shipped_scenarios_as_examples(tmp_path, capsys):
+    from gridnav import examples, load_scenarios
+
+    query = load_scenarios(examples.path("arena.map.scen"))[40]
+    code, stdout, stderr = run_cli(["plan", "example:arena.map", "--scen", "example:arena.map.scen", "--index", "40",
+                                    "--json"], capsys)
+    assert code == 0, stderr
+    result = json.loads(stdout)
+    assert result["path"][0] == list(query.start) and result["path"][-1] == list(query.goal)
+    assert abs(result["length"] - query.optimal_length) <= query.length_tolerance
+    out = tmp_path / "runs.jsonl"
+    code, stdout, stderr = run_cli(["bench", "example:arena.map.scen", "--algorithm", "jps", "--sample", "5",
+                                    "--out", out], capsys)
+    assert code == 0, stderr
+    records = [json.loads(line) for line in out.read_text().splitlines()][1:]
+    assert len(records) == 5 and {r["verdict"] for r in records} == {"optimal"}
+
+
+def test_plan_refuses_to_write_over_its_scenario_file(tmp_path, capsys):
+    folder = require_shared_data("movingai")
+    scen = tmp_path / "queries.json"  # a suffix --out accepts: only the input rule can refuse it
+    scen.write_bytes((folder / "arena.map.scen").read_bytes())
+    before = scen.read_bytes()
+    code, _, stderr = run_cli(["plan", folder / "arena.map", "--scen", scen, "--index", "3", "--out", tmp_path / "p.json"],
+                              capsys)
+    assert code == 0, stderr
+    code, _, stderr = run_cli(["plan", folder / "arena.map", "--scen", scen, "--index", "3", "--out", scen], capsys)
+    assert code == 2 and "is the input" in stderr and stderr.count("\n") == 1 and scen.read_bytes() == before
+
+
 def test_benchmarks_page_lists_every_record_field_and_its_example_runs(monkeypatch):
     import doctest
     import re

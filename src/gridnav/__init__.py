@@ -11,7 +11,9 @@ from .errors import (
     GridnavError,
     InvalidGridError,
     InvalidRequestError,
+    InvalidTypeError,
     MapFormatError,
+    MapTooLargeError,
     RecordsFormatError,
     OutOfBoundsError,
     UnknownOptionError,
@@ -28,6 +30,7 @@ from .fields import descend, distance_field
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
+from . import examples
 
 __version__ = "0.1.0"
 
@@ -52,6 +55,8 @@ __all__ = [
     "UnknownOptionError",
     "OutOfBoundsError",
     "InvalidGridError",
+    "InvalidTypeError",
+    "MapTooLargeError",
     "MapFormatError",
     "RecordsFormatError",
     "MissingDependencyError",
@@ -60,4 +65,5 @@ __all__ = [
     "plan_world",
     "WorldPlanner",
     "WorldPlan",
+    "examples",
 ]

@@ -5,7 +5,7 @@ without a path (status NO_PATH, START_BLOCKED, GOAL_BLOCKED or LIMIT_REACHED),
 2 bad input (one line on stderr, no traceback, no output file left behind),
 1 an unexpected internal error.
 
-One module per command (``plan.py``, ``info.py``, ``paper.py``), each adding
+One module per command (``plan.py``, ``info.py``, ``paper.py``, ``examples.py``), each adding
 itself to the :func:`cli` group; ``_params.py`` holds the shared parameter
 types and the planning options generated from :data:`gridnav.options.OPTIONS`.
 """
@@ -13,10 +13,11 @@ types and the planning options generated from :data:`gridnav.options.OPTIONS`.
 from __future__ import annotations
 
 import sys
+import warnings
 
 import click
 
-from ..errors import GridnavError
+from ..errors import GridnavError, GridnavWarning
 
 EXIT_OK = 0
 EXIT_INTERNAL = 1
@@ -35,10 +36,62 @@ def cli() -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Console entry point: user errors become one line on stderr and exit code 2."""
+    """Console entry point: user errors become one line on stderr and exit code 2.
+
+    SIGTERM and SIGHUP end the command the way Ctrl-C does, so an output file
+    being written is given up (no temporary file left behind).
+
+    Warnings (a :class:`gridnav.GridnavWarning` such as an engine falling back
+    to another) are one line each on stderr too, ``gridnav: warning: ...``.
+    """
+    restore = _exit_on_signals()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("default", GridnavWarning)
+            warnings.showwarning = _one_line_warning
+            _main(argv)
+    finally:
+        restore()
+
+
+def _exit_on_signals():
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+    names = [n for n in ("SIGTERM", "SIGHUP") if hasattr(signal, n)]
+    previous = {}
+
+    def leave(signum, frame):
+        raise SystemExit(128 + signum)
+
+    for name in names:
+        number = getattr(signal, name)
+        if signal.getsignal(number) is signal.SIG_IGN:  # e.g. SIGHUP under nohup: keep ignoring it
+            continue
+        previous[number] = signal.signal(number, leave)
+
+    def restore():
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+    return restore
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    text = " ".join(str(message).split())
+    prefix = "" if issubclass(category, GridnavWarning) else f"{category.__name__}: "
+    click.echo(f"gridnav: warning: {prefix}{text}", err=True)
+
+
+def _main(argv: list[str] | None) -> None:
     try:
         code = cli.main(args=argv, prog_name="gridnav", standalone_mode=False)
-    except click.exceptions.Abort:
+    except click.exceptions.Abort as err:
+        if isinstance(err.__cause__, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+            click.echo("gridnav: interrupted", err=True)
+            sys.exit(130)
         click.echo("gridnav: error: aborted", err=True)
         sys.exit(EXIT_BAD_INPUT)
     except click.exceptions.NoArgsIsHelpError as err:  # a bare `gridnav`: help is the answer
@@ -70,4 +123,4 @@ def _command(argv: list[str] | None) -> str:
 
 
 # The commands register themselves on the group when imported.
-from . import bench, field, info, paper, plan  # noqa: E402,F401
+from . import bench, examples, field, info, paper, plan  # noqa: E402,F401

@@ -9,7 +9,7 @@ from typing import Any
 import click
 
 from . import EXIT_OK, cli
-from ._params import check_writable, planning_options
+from ._params import MAP, check_writable, planning_options
 
 
 class AlgorithmList(click.ParamType):
@@ -38,7 +38,7 @@ def _dask_address(ctx: Any, param: Any, value: str | None) -> str | None:
 
 
 @cli.command("bench", short_help="Plan whole Moving AI scenario sets: records, verdicts, GPPC csv, a summary.")
-@click.argument("scenarios", nargs=-1, required=True, metavar="SCEN_OR_DIR...", type=click.Path(path_type=Path))
+@click.argument("scenarios", nargs=-1, required=True, metavar="SCEN_OR_DIR...", type=MAP)
 @click.option("--algorithm", "algorithms", type=AlgorithmList(), default="astar", show_default=True,
               help="Algorithms to compare, separated by commas; each plans every query.")
 @planning_options(exclude=("algorithm",))
@@ -65,6 +65,8 @@ def _dask_address(ctx: Any, param: Any, value: str | None) -> str | None:
 def bench_command(scenarios, algorithms, maps_dir, out, gppc_csv, workers, dask, chunk_size, sample, seed, baseline,
                   progress, **plan_options) -> int:
     """Plan every query of the Moving AI .scen files (or folders of them) with each algorithm.
+
+    A scenario file may be example:NAME, one shipped with gridnav ('gridnav examples' lists them).
 
     Every path is checked by an independent validator and judged against the
     scenario's published length: optimal, suboptimal, valid (rules other than

@@ -12,13 +12,13 @@ import numpy as np
 from ..options import OPTIONS
 from ..search.fields import FIELD_DIRECTIONS
 from . import EXIT_OK, cli
-from ._params import CELL, ValueChoice, check_writable
+from ._params import CELL, MAP, ValueChoice, map_inputs, reserve_outputs
 
 OUT_SUFFIXES = (".npy", ".png")
 
 
 @cli.command("field")
-@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="MAP", type=MAP)
 @click.option("--source", "sources", type=CELL, multiple=True, required=True,
               help="A source cell as ROW,COL; repeat for several (the field is the cost to the nearest).")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
@@ -27,26 +27,28 @@ OUT_SUFFIXES = (".npy", ".png")
               help="Cost from each cell to the sources, or from the sources to each cell (they differ on cost maps).")
 @click.option("--max-cost", type=click.FloatRange(min=0), default=None,
               help="Leave cells farther than this out of reach (and stop the search there).")
-@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices()),
+@click.option(OPTIONS["neighborhood"].flag, "neighborhood", type=ValueChoice(OPTIONS["neighborhood"].choices),
               default=OPTIONS["neighborhood"].default, show_default=True, help=OPTIONS["neighborhood"].help)
 @click.option(OPTIONS["corner_cutting"].flag, "corner_cutting",
-              type=ValueChoice(OPTIONS["corner_cutting"].choices()), default=OPTIONS["corner_cutting"].default,
+              type=ValueChoice(OPTIONS["corner_cutting"].choices), default=OPTIONS["corner_cutting"].default,
               show_default=True, help=OPTIONS["corner_cutting"].help)
-@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices()),
+@click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices),
               default=OPTIONS["backend"].default, show_default=True, help=OPTIONS["backend"].help)
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image count [default: blocked].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
 def field_command(map_path: Path, sources, out: Path, direction, max_cost, neighborhood, corner_cutting, backend,
                   unknown, as_json) -> int:
-    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out."""
+    """Compute the least cost between every cell of MAP and the nearest --source, and write it to --out.
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
+    """
     from ..fields import distance_field
     from ..io import load_map
-    from ..io.atomic import atomic_write_bytes
 
     if out.suffix.lower() not in OUT_SUFFIXES:
         raise click.BadParameter(f"{str(out)!r} must end in {' or '.join(OUT_SUFFIXES)}", param_hint="--out")
-    check_writable(out, "--out")
+    files = reserve_outputs({"--out": out}, map_inputs(map_path))  # never the map, a device or a link's target
     grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
     field = distance_field(grid, sources[0] if len(sources) == 1 else list(sources), neighborhood=neighborhood, corner_cutting=corner_cutting,
                            max_cost=max_cost, direction=direction, backend=backend)
@@ -59,12 +61,12 @@ def field_command(map_path: Path, sources, out: Path, direction, max_cost, neigh
     if out.suffix.lower() == ".npy":
         buffer = io.BytesIO()
         np.save(buffer, field)
-        atomic_write_bytes(out, buffer.getvalue())
+        files["--out"].commit(buffer.getvalue())
     else:
-        from ..viz import plot_field, save_figure
+        from ..viz import _source_name, plot_field, save_figure
 
-        title = f"{direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
-        save_figure(plot_field(grid, field, sources=sources, title=title), out)
+        title = f"{_source_name(grid)}: {direction.replace('_', ' ')}, {neighborhood} neighbours: {summary['reached']} cells reached"
+        save_figure(plot_field(grid, field, sources=sources, title=title), files["--out"])
     if as_json:
         click.echo(json.dumps(summary))
     else:
