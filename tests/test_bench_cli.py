@@ -197,6 +197,19 @@ def test_plan_refuses_to_write_over_its_scenario_file(tmp_path, capsys):
     assert code == 2 and "is the input" in stderr and stderr.count("\n") == 1 and scen.read_bytes() == before
 
 
+@pytest.mark.parametrize("option", ["--out", "--gppc-csv"])
+@pytest.mark.parametrize("victim", ["arena.map.scen", "arena.map"])
+def test_bench_refuses_to_write_over_its_inputs(tmp_path, capsys, monkeypatch, option, victim):
+    folder = require_shared_data("movingai")
+    for name in ("arena.map.scen", "arena.map"):
+        (tmp_path / name).write_bytes((folder / name).read_bytes())
+    monkeypatch.chdir(tmp_path)
+    before = (tmp_path / victim).read_bytes()
+    code, _, stderr = run_cli(["bench", "arena.map.scen", "--sample", "3", option, victim], capsys)
+    assert code == 2 and f"is the input {victim!r}" in stderr and stderr.count("\n") == 1
+    assert (tmp_path / victim).read_bytes() == before
+
+
 def test_benchmarks_page_lists_every_record_field_and_its_example_runs(monkeypatch):
     import doctest
     import re

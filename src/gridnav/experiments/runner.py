@@ -439,6 +439,20 @@ def _check_output(path: Path | None, what: str) -> None:
         raise InvalidRequestError(f"{what} {str(path)!r} is a directory; give a file name")
 
 
+def _check_not_inputs(files: Sequence[ScenarioFile], outputs: Sequence[tuple[str, Path | None]]) -> None:
+    """Refuse an output that is one of the run's inputs (a scenario file or a map): writing it would destroy it."""
+    from ..io.atomic import _same_file
+
+    inputs = [f.scen for f in files] + [m for f in files for m in f.maps]
+    for what, path in outputs:
+        if path is None or not path.exists():
+            continue
+        for source in inputs:
+            if _same_file(str(path), source):
+                raise InvalidRequestError(f"{what} {str(path)!r} is the input {source!r}; writing it would destroy "
+                                          "the input, give another file name")
+
+
 def _progress_bar(progress: bool | None, total: int):
     if progress is None:
         progress = sys.stderr.isatty()
@@ -518,6 +532,8 @@ def run_benchmark(
     _check_output(out_path, "out")
     _check_output(gppc_path, "gppc_csv")
     files = _sample(load_scenario_files(scenarios, maps_dir), sample, seed)
+    gppc_files = [] if gppc_path is None else list(gppc_paths(gppc_path, accepted).values())
+    _check_not_inputs(files, [("out", out_path)] + [("gppc_csv", p) for p in gppc_files])
     earlier = [] if out_path is None else _resume(out_path, options)
     done = {query_key(r) for r in earlier}
     tasks = plan_tasks(files, accepted, options, chunk_size, done)
