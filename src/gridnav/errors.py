@@ -25,6 +25,7 @@ __all__ = [
     "InvalidGridError",
     "MapTooLargeError",
     "MapFormatError",
+    "RecordsFormatError",
     "MissingDependencyError",
     "GridnavWarning",
     "shown",
@@ -141,3 +142,10 @@ class MapFormatError(GridnavError, ValueError):
         if key is not None:
             where += f"key {key!r}: "
         super().__init__(where + message)
+
+
+class RecordsFormatError(MapFormatError):
+    """A benchmark run file (JSON Lines) is malformed, or cannot be resumed with the options given.
+
+    The message starts with the file's path and line, like :class:`MapFormatError`.
+    """

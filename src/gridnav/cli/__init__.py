@@ -123,4 +123,4 @@ def _command(argv: list[str] | None) -> str:
 
 
 # The commands register themselves on the group when imported.
-from . import examples, field, info, paper, plan  # noqa: E402,F401
+from . import bench, examples, field, info, paper, plan  # noqa: E402,F401

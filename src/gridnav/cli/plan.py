@@ -22,6 +22,10 @@ CROPS = ("known", "path")
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
+@click.option("--scen", type=MAP, default=None,
+              help="Take --start and --goal from query --index of this Moving AI .scen file (x, y become ROW,COL); "
+                   "example:NAME for a shipped one.")
+@click.option("--index", type=click.IntRange(min=0), default=None, help="Which query of --scen, from 0.")
 @click.option("--start-xy", type=POINT, default=None, help="Start in map metres as X,Y (with --goal-xy, --robot-radius).")
 @click.option("--goal-xy", type=POINT, default=None, help="Goal in map metres as X,Y.")
 @click.option("--robot-radius", type=click.FloatRange(min=0), default=None,
@@ -54,9 +58,9 @@ CROPS = ("known", "path")
 @click.option("--crop", type=click.Choice(CROPS), is_flag=False, flag_value="known", default=None,
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
-def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
-                 inflation_radius, cost_scaling, unknown, resolution, origin, simplify, smooth, clearance, as_json,
-                 out, plot, crop, **plan_options) -> int:
+def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, robot_radius, goal_tolerance,
+                 start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify, smooth, clearance,
+                 as_json, out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres).
 
     MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
@@ -64,6 +68,10 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     goal = None if not goal else goal[0] if len(goal) == 1 else list(goal)  # several --goal: the cheapest
     from ..planner import Planner
 
+    scenario = None
+    if scen is not None or index is not None:
+        scenario = _scenario(scen, index, start, goal, start_xy, goal_xy)
+        start, goal = scenario.start, scenario.goal
     cell_form = start is not None or goal is not None
     world_form = start_xy is not None or goal_xy is not None
     if cell_form and world_form:
@@ -75,7 +83,7 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     if not (cell_form or world_form):
         raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
     # Reserved first: an output that is one of the inputs is refused as such, whatever its suffix.
-    files = reserve_outputs({"--out": out, "--plot": plot}, map_inputs(map_path))
+    files = reserve_outputs({"--out": out, "--plot": plot}, map_inputs(map_path) + ([scen] if scen is not None else []))
     out_format = _format(out, OUT_SUFFIXES, "--out", ".json")
     plot_format = _format(plot, PLOT_SUFFIXES, "--plot", ".png")
     if crop is not None and plot is None:
@@ -106,6 +114,10 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
         raise click.UsageError(f"{', '.join(given)} {verb} to --start-xy/--goal-xy (metres), not to cells")
 
     grid = load_grid(map_path, unknown, resolution, origin)
+    if scenario is not None and (scenario.height, scenario.width) != grid.shape:
+        raise click.BadParameter(f"query {index} of {str(scen)!r} is for a {scenario.width}x{scenario.height} map "
+                                 f"({scenario.map_name}), but {str(map_path)!r} is {grid.cols}x{grid.rows}",
+                                 param_hint="--scen")
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
@@ -196,6 +208,21 @@ def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_esc
         title = _title(grid, f"robot radius {robot_radius:g} m", route.result, route.length_m)
         save_figure(plot_world_plan(route, title=title, crop=crop), files["--plot"])
     return EXIT_OK if route else EXIT_NO_PATH
+
+
+def _scenario(scen, index, start, goal, start_xy, goal_xy):
+    """Query ``index`` of the scenario file ``scen`` (its cells already (row, col))."""
+    from ..io import load_scenarios
+
+    if scen is None or index is None:
+        raise click.UsageError("--scen FILE and --index N go together")
+    if any(v is not None for v in (start, goal, start_xy, goal_xy)):
+        raise click.UsageError("--scen/--index give the start and goal; leave out --start, --goal, --start-xy, --goal-xy")
+    scenarios = load_scenarios(scen)
+    if index >= len(scenarios):
+        raise click.BadParameter(f"{index}: {str(scen)!r} has {len(scenarios)} queries (0..{len(scenarios) - 1})",
+                                 param_hint="--index")
+    return scenarios[index]
 
 
 def _format(path, suffixes, what: str, default: str) -> str | None:
