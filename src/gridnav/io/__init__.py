@@ -32,10 +32,18 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     Registered: ``.yaml``/``.yml`` map_server maps
     (:func:`gridnav.io.rosmap.load_ros_map`, option ``unknown="blocked"|"free"``)
     and images such as ``.png``/``.pgm`` (:func:`gridnav.io.image.load_image_map`,
-    options ``threshold``, ``unknown``, ``resolution``, ``origin``).
+    options ``threshold``, ``unknown``, ``resolution``, ``origin``); ROS bags,
+    ``.mcap``/``.db3``/``.bag`` files and rosbag2 folders
+    (:func:`gridnav.io.rosbag.load_bag_map`, options ``topic``, ``index``,
+    ``time_ns``, ``unknown``, ``occupied_thresh``, ``free_thresh``, ``costs``,
+    ``cost_weight``; the ``gridnav[ros]`` extra).
     Errors are :class:`gridnav.MapFormatError` naming the file and line or key.
     """
     suffix = Path(path).suffix.lower()
+    if suffix not in READERS and Path(path).is_dir() and (Path(path) / "metadata.yaml").is_file():
+        from .rosbag import map_reader as bag_reader  # a rosbag2 folder
+
+        return bag_reader(path, **options)
     if suffix in READERS:
         return READERS[suffix](path, **options)
     if options:
@@ -64,6 +72,12 @@ def _register_raster_formats() -> None:
         READERS.setdefault(suffix, map_reader)
     for suffix in IMAGE_SUFFIXES:
         READERS.setdefault(suffix, load_image_map)
+    # ROS bags; rosbags itself loads on first use.
+    from .rosbag import BAG_SUFFIXES
+    from .rosbag import map_reader as bag_reader
+
+    for suffix in BAG_SUFFIXES:
+        READERS.setdefault(suffix, bag_reader)
 
 
 _register_raster_formats()

@@ -1,0 +1,625 @@
+"""ROS bags without ROS: maps from recorded ``nav_msgs/OccupancyGrid`` messages, plans into bags.
+
+Reads and writes rosbag2 (a bag folder with ``metadata.yaml``, or a bare
+``.mcap`` or ``.db3`` storage file) and ROS 1 ``.bag`` files with the
+pure-Python `rosbags` library (the ``gridnav[ros]`` extra); no ROS install is needed.
+
+**Reading a map** (:func:`load_bag_map`, or :func:`gridnav.load_map` on a bag
+path with ``topic=``). A message is a ``nav_msgs/OccupancyGrid`` or a Nav2
+``nav2_msgs/Costmap``; the last message of the topic by default, or the one
+at ``index`` (0 first, -1 last) or the last one stamped at or before ``time_ns``
+(the bag's receive time, nanoseconds). A message object of your own (rclpy's,
+or anything with ``.info`` and ``.data``) goes to :func:`occupancy_grid_to_grid`.
+
+* ``info.width`` x ``info.height`` cells of ``info.resolution`` metres (a
+  float32 field, read as the shortest decimal it stores: 0.05, not 0.0500000007);
+  ``info.origin.position`` is the world pose of the outer corner of cell
+  (0, 0). A rotated origin is refused (gridnav's world coordinates are not
+  rotated), as for map_server maps; an all-zero quaternion counts as no rotation.
+* ``data`` is row-major with **row 0 at the bottom** (the smallest y): grid
+  row 0 (the top, as in map_server images) is the message's last row. So
+  ``load_bag_map`` of a bag recorded from a map_server gives the grid
+  :func:`gridnav.io.rosmap.load_ros_map` gives for its yaml, cell for cell.
+* Values: ``-1`` unknown, ``0..100`` occupancy. By default a cell is blocked
+  when its value is 100 and free at 0..99, as gridnav plans map_server maps
+  (Nav2's static layer: ``lethal_cost_threshold: 100``,
+  ``trinary_costmap: true``); unknown cells plan as ``unknown`` says
+  (``"blocked"``, the default, or ``"free"``) and are kept in ``Grid.unknown``.
+* ``occupied_thresh`` / ``free_thresh`` (in [0, 1], as in a map_server yaml)
+  apply the trinary rule Nav2's map_saver uses to turn a SLAM map into an
+  image: occupied when ``value >= rint(100 * occupied_thresh)``, free when
+  ``value <= rint(100 * free_thresh)``, unknown in between. Giving one takes
+  map_saver's default for the other (0.65, 0.25).
+* ``costs=True`` reads a costmap as cell costs: a cell is blocked at
+  ``value >= 99`` (Nav2's inscribed 99 and lethal 100; or at
+  ``rint(100 * occupied_thresh)``), and a free cell of value ``v`` costs
+  ``1 + cost_weight * v / 100`` (a multiplier of the step length).
+* ``nav2_msgs/Costmap`` data (``0..255``) is first translated to the
+  OccupancyGrid scale by Nav2's own table (``costmap_2d_publisher``): 0 -> 0,
+  1..252 -> ``1 + 97 * (c - 1) // 251``, 253 (inscribed) -> 99,
+  254 (lethal) -> 100, 255 (no information) -> -1.
+
+**Writing a plan** (:func:`write_plan_bag`, :meth:`gridnav.WorldPlan.to_bag`):
+the map on ``/map`` (``nav_msgs/OccupancyGrid``: 100 blocked, 0 free, -1
+unknown; the inflated grid the plan was made on with ``inflated=True``), the
+path on ``/plan`` (``nav_msgs/Path`` in frame ``map``, one
+``geometry_msgs/PoseStamped`` per waypoint at ``z = 0``, oriented along the
+path: each pose faces the next waypoint, the last keeps the heading of the
+final segment), and with ``search=True`` the searched cells on ``/search``
+(an OccupancyGrid: 100 expanded, 50 reached but not expanded, 0 not
+reached). Every message carries the same stamp. The format follows the suffix:
+``.mcap`` (one MCAP file, ROS 2 CDR with the message definitions inside, which
+Foxglove opens as it is), ``.db3`` (a rosbag2 sqlite3 file), ``.bag`` (ROS 1).
+The file is written next to its final name and renamed into place, so a failed
+write leaves no half file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InvalidRequestError, MapFormatError, MissingDependencyError
+from ..grid import Grid
+from .image import UNKNOWN_POLICIES, blocked_with_unknown
+from .rosmap import MAX_YAW_RAD, OCC_FREE, OCC_OCCUPIED, OCC_UNKNOWN
+
+if TYPE_CHECKING:
+    from ..robot import WorldPlan
+
+__all__ = [
+    "BAG_SUFFIXES", "WRITE_SUFFIXES", "INSTALL_HINT", "OCCUPANCY_GRID", "COSTMAP", "PATH", "GRID_TYPES",
+    "MAPSAVER_OCCUPIED_THRESH", "MAPSAVER_FREE_THRESH", "COST_LETHAL", "SEARCH_EXPANDED", "SEARCH_REACHED",
+    "BagTopic", "is_bag", "bag_topics", "load_bag_map", "occupancy_grid_to_grid", "costmap_to_occupancy",
+    "read_bag_paths", "write_plan_bag",
+]
+
+INSTALL_HINT = "pip install 'gridnav[ros]'"
+BAG_SUFFIXES = (".mcap", ".db3", ".bag")
+WRITE_SUFFIXES = {".mcap": "MCAP (ROS 2)", ".db3": "rosbag2 sqlite3", ".bag": "ROS 1 bag"}
+OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
+COSTMAP = "nav2_msgs/msg/Costmap"
+PATH = "nav_msgs/msg/Path"
+GRID_TYPES = (OCCUPANCY_GRID, COSTMAP)
+# Nav2 map_saver's defaults, taken for a threshold not given when the other one is.
+MAPSAVER_OCCUPIED_THRESH = 0.65
+MAPSAVER_FREE_THRESH = 0.25
+# costs=True: inscribed (99) and lethal (100) cells are blocked, a robot's centre cannot be there.
+COST_LETHAL = 99
+# Values of the written search grid.
+SEARCH_EXPANDED = 100
+SEARCH_REACHED = 50
+_FRAME = "map"
+
+
+def _rosbags() -> Any:
+    try:
+        import rosbags.highlevel
+        import rosbags.rosbag1
+        import rosbags.rosbag2
+        import rosbags.typesys
+    except ImportError:
+        raise MissingDependencyError(f"reading and writing ROS bags needs the rosbags library; install it with {INSTALL_HINT}") from None
+    return rosbags
+
+
+def is_bag(path: str | Path) -> bool:
+    """Whether ``path`` names a bag: a ``.mcap``, ``.db3`` or ``.bag`` file, or a rosbag2 folder."""
+    p = Path(path)
+    return p.suffix.lower() in BAG_SUFFIXES or (p.is_dir() and (p / "metadata.yaml").is_file())
+
+
+@dataclass(frozen=True)
+class BagTopic:
+    """One topic of a bag: its name, message type and message count."""
+
+    topic: str
+    msgtype: str
+    count: int
+
+    @property
+    def is_grid(self) -> bool:
+        return self.msgtype in GRID_TYPES
+
+
+@contextlib.contextmanager
+def _open_bag(path: str | Path):
+    """An open ``AnyReader`` on the bag; any failure to read it becomes one MapFormatError."""
+    rosbags = _rosbags()
+    from rosbags.typesys import Stores, get_typestore
+
+    p = Path(path)
+    if not p.exists():
+        raise MapFormatError("no such file or folder; check the path", path=path)
+    if p.is_dir() and not (p / "metadata.yaml").is_file():
+        raise MapFormatError("is a folder without metadata.yaml; give a rosbag2 folder, or a .mcap, .db3 or .bag file", path=path)
+    reader = None
+    try:
+        reader = rosbags.highlevel.AnyReader([p], default_typestore=get_typestore(Stores.LATEST))
+        reader.open()
+    except MapFormatError:
+        raise
+    except Exception as err:  # rosbags raises many kinds (ReaderError, struct errors, sqlite errors) on a damaged bag
+        raise MapFormatError(f"cannot read the bag ({_reason(err)}); is it a complete rosbag2 or ROS 1 bag?", path=path) from None
+    try:
+        yield reader
+    finally:
+        with contextlib.suppress(Exception):
+            reader.close()
+
+
+def _reason(err: BaseException) -> str:
+    text = " ".join(str(a) for a in err.args) if err.args else type(err).__name__
+    return text.splitlines()[0] if text else type(err).__name__
+
+
+def _topics(reader: Any) -> list[BagTopic]:
+    counts: dict[tuple[str, str], int] = {}
+    for connection in reader.connections:
+        key = (connection.topic, connection.msgtype)
+        counts[key] = counts.get(key, 0) + int(connection.msgcount)
+    return [BagTopic(topic, msgtype, count) for (topic, msgtype), count in sorted(counts.items())]
+
+
+def bag_topics(path: str | Path) -> list[BagTopic]:
+    """Every topic of the bag at ``path``, sorted by name, with its type and message count."""
+    with _open_bag(path) as reader:
+        return _topics(reader)
+
+
+def _describe(topics: list[BagTopic]) -> str:
+    return ", ".join(f"{t.topic} ({t.msgtype})" for t in topics) or "none"
+
+
+def _select_topic(reader: Any, path: str | Path, topic: str | None, types: tuple[str, ...] = GRID_TYPES) -> BagTopic:
+    topics = _topics(reader)
+    grids = [t for t in topics if t.msgtype in types]
+    kinds = " or ".join(types)
+    if topic is None:
+        if len(grids) == 1:
+            return grids[0]
+        if not grids:
+            raise MapFormatError(f"the bag has no {kinds} topic; its topics: {_describe(topics)}", path=path)
+        raise MapFormatError(
+            f"the bag has several map topics ({', '.join(t.topic for t in grids)}); choose one with topic= (--topic)", path=path
+        )
+    matches = [t for t in topics if t.topic == topic]
+    if not matches:
+        raise MapFormatError(f"the bag has no topic {topic!r}; its topics: {_describe(topics)}", path=path)
+    for t in matches:
+        if t.msgtype in types:
+            return t
+    raise MapFormatError(
+        f"topic {topic!r} holds {matches[0].msgtype}, not {kinds}; its map topics: {_describe(grids)}", path=path
+    )
+
+
+def _messages(reader: Any, path: str | Path, topic: BagTopic) -> list[tuple[int, Any]]:
+    """(bag timestamp ns, raw connection message) pairs of ``topic``, in time order; deserialised lazily by the caller."""
+    connections = [c for c in reader.connections if c.topic == topic.topic and c.msgtype == topic.msgtype]
+    try:
+        return [(timestamp, (connection, raw)) for connection, timestamp, raw in reader.messages(connections=connections)]
+    except Exception as err:
+        raise MapFormatError(f"cannot read the messages of {topic.topic} ({_reason(err)}); is the bag complete?", path=path) from None
+
+
+def _pick(messages: list, path: str | Path, topic: BagTopic, index: int | None, time_ns: int | None) -> tuple[int, int]:
+    """(position, timestamp) of the chosen message."""
+    if index is not None and time_ns is not None:
+        raise InvalidRequestError("give index or time_ns, not both")
+    if not messages:
+        raise MapFormatError(f"topic {topic.topic} has no messages", path=path)
+    if time_ns is not None:
+        if isinstance(time_ns, bool) or not isinstance(time_ns, (int, np.integer)):
+            raise InvalidRequestError(f"time_ns must be an integer of nanoseconds, got {time_ns!r}")
+        before = [i for i, (t, _) in enumerate(messages) if t <= time_ns]
+        if not before:
+            raise MapFormatError(
+                f"topic {topic.topic} has no message at or before time_ns={time_ns}; its first is at {messages[0][0]}", path=path
+            )
+        return before[-1], messages[before[-1]][0]
+    if index is None:
+        index = -1
+    if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+        raise InvalidRequestError(f"index must be an integer (0 first, -1 last), got {index!r}")
+    n = len(messages)
+    if not -n <= index < n:
+        raise InvalidRequestError(f"index {index} is outside the {n} messages of {topic.topic} (valid: {-n}..{n - 1})")
+    position = index % n
+    return position, messages[position][0]
+
+
+def load_bag_map(
+    path: str | Path,
+    *,
+    topic: str | None = None,
+    index: int | None = None,
+    time_ns: int | None = None,
+    unknown: str = "blocked",
+    occupied_thresh: float | None = None,
+    free_thresh: float | None = None,
+    costs: bool = False,
+    cost_weight: float = 1.0,
+) -> Grid:
+    """Load one recorded ``nav_msgs/OccupancyGrid`` or ``nav2_msgs/Costmap`` of a bag as a :class:`gridnav.Grid`.
+
+    ``topic`` may be left out when the bag has exactly one map topic. The
+    message is the last one, or the one at ``index``, or the last one at or
+    before ``time_ns``. The other options are those of
+    :func:`occupancy_grid_to_grid`; the module docstring states the rules.
+    Errors (no such topic, a topic of another type, a damaged bag, a message
+    whose data does not fill width x height) are :class:`gridnav.MapFormatError`
+    naming the bag and, for a topic, the topics it has.
+    """
+    with _open_bag(path) as reader:
+        chosen = _select_topic(reader, path, topic)
+        messages = _messages(reader, path, chosen)
+        position, stamp = _pick(messages, path, chosen, index, time_ns)
+        connection, raw = messages[position][1]
+        try:
+            message = reader.deserialize(raw, connection.msgtype)
+        except Exception as err:
+            raise MapFormatError(f"cannot decode message {position} of {chosen.topic} ({_reason(err)})", path=path) from None
+    where = f"{path} {chosen.topic}[{position}]"
+    if chosen.msgtype == COSTMAP:
+        message = _costmap_as_grid_message(message, where)
+    return occupancy_grid_to_grid(message, unknown=unknown, occupied_thresh=occupied_thresh, free_thresh=free_thresh,
+                                  costs=costs, cost_weight=cost_weight, source=where)
+
+
+@dataclass(frozen=True)
+class _Info:
+    width: int
+    height: int
+    resolution: float
+    origin: Any
+
+
+@dataclass(frozen=True)
+class _GridMessage:
+    info: _Info
+    data: np.ndarray
+
+
+def costmap_to_occupancy(costs: np.ndarray) -> np.ndarray:
+    """Nav2 costmap values (0..255) on the OccupancyGrid scale (-1, 0..100), by Nav2's publisher table.
+
+    >>> costmap_to_occupancy(np.array([0, 1, 128, 252, 253, 254, 255], dtype=np.uint8)).tolist()
+    [0, 1, 50, 97, 99, 100, -1]
+    """
+    table = np.empty(256, dtype=np.int8)
+    table[0] = 0
+    table[1:253] = 1 + (97 * (np.arange(1, 253) - 1)) // 251
+    table[253], table[254], table[255] = 99, 100, -1
+    return table[np.asarray(costs, dtype=np.uint8)]
+
+
+def _costmap_as_grid_message(message: Any, where: str) -> _GridMessage:
+    meta = message.metadata
+    data = np.asarray(message.data)
+    if data.dtype != np.uint8:
+        data = data.astype(np.int64) & 0xFF
+    info = _Info(int(meta.size_x), int(meta.size_y), float(meta.resolution), meta.origin)
+    return _GridMessage(info, costmap_to_occupancy(data))
+
+
+def _check_thresholds(occupied: float | None, free: float | None, costs: bool) -> tuple[int | None, int | None]:
+    if costs and free is not None:
+        raise InvalidRequestError("free_thresh does not apply with costs=True: every value below the occupied one is a cost")
+    if occupied is None and free is None:
+        return None, None
+    for name, value in (("occupied_thresh", occupied), ("free_thresh", free)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1):
+            raise InvalidRequestError(f"{name} must be a number in [0, 1], got {value!r}")
+    occ = MAPSAVER_OCCUPIED_THRESH if occupied is None else float(occupied)
+    if costs:
+        return int(np.rint(100 * occ)), None
+    fr = MAPSAVER_FREE_THRESH if free is None else float(free)
+    if fr >= occ:
+        raise InvalidRequestError(f"free_thresh {fr:g} must be smaller than occupied_thresh {occ:g}")
+    return int(np.rint(100 * occ)), int(np.rint(100 * fr))
+
+
+def _yaw_of(orientation: Any, where: str) -> None:
+    x, y, z, w = (float(getattr(orientation, k)) for k in ("x", "y", "z", "w"))
+    if x == y == z == w == 0.0:
+        return  # an unset quaternion: no rotation
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    roll_pitch = math.hypot(x, y)
+    yaw = 2 * math.atan2(z, w)
+    yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
+    if roll_pitch > MAX_YAW_RAD or abs(yaw) > MAX_YAW_RAD:
+        raise MapFormatError(
+            f"info.origin is rotated (yaw {yaw:g} rad, quaternion x={x:g} y={y:g} z={z:g} w={w:g}): gridnav's world "
+            "coordinates are not rotated; record the map with an identity origin orientation", path=where,
+        )
+
+
+def occupancy_grid_to_grid(
+    message: Any,
+    *,
+    unknown: str = "blocked",
+    occupied_thresh: float | None = None,
+    free_thresh: float | None = None,
+    costs: bool = False,
+    cost_weight: float = 1.0,
+    source: str | None = None,
+) -> Grid:
+    """A ``nav_msgs/OccupancyGrid``-shaped message as a :class:`gridnav.Grid` (duck-typed: ``.info``, ``.data``).
+
+    Works on rclpy messages, rosbags messages and any object with
+    ``info.width``, ``info.height``, ``info.resolution``,
+    ``info.origin.position.x/y``, ``info.origin.orientation`` and ``data``.
+    The rules (row 0 at the bottom, values, thresholds, costs) are in the
+    module docstring.
+
+    >>> from types import SimpleNamespace as NS
+    >>> pose = NS(position=NS(x=-1.0, y=2.0, z=0.0), orientation=NS(x=0.0, y=0.0, z=0.0, w=1.0))
+    >>> message = NS(info=NS(width=3, height=2, resolution=0.5, origin=pose),
+    ...              data=[0, 100, -1,    # message row 0: the bottom row, y from 2.0 to 2.5
+    ...                    0, 0, 100])    # message row 1: the top row
+    >>> grid = occupancy_grid_to_grid(message)
+    >>> grid.blocked.astype(int).tolist(), grid.unknown.astype(int).tolist()
+    ([[0, 0, 1], [0, 1, 1]], [[0, 0, 0], [0, 0, 1]])
+    >>> grid.world_to_cell(-0.75, 2.25), grid.origin
+    ((1, 0), (-1.0, 2.0))
+    """
+    where = source or "<message>"
+    if unknown not in UNKNOWN_POLICIES:
+        from ..errors import UnknownOptionError
+
+        raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
+    if not isinstance(costs, bool):
+        raise InvalidRequestError(f"costs must be True or False, got {costs!r}")
+    if isinstance(cost_weight, bool) or not isinstance(cost_weight, (int, float)) or not (math.isfinite(cost_weight) and cost_weight >= 0):
+        raise InvalidRequestError(f"cost_weight must be a finite number >= 0, got {cost_weight!r}")
+    occupied_value, free_value = _check_thresholds(occupied_thresh, free_thresh, costs)
+    try:
+        info = message.info
+        width, height = int(info.width), int(info.height)
+        resolution = float(info.resolution)
+        position, orientation = info.origin.position, info.origin.orientation
+        ox, oy = float(position.x), float(position.y)
+        raw = message.data
+    except (AttributeError, TypeError, ValueError) as err:
+        raise MapFormatError(
+            f"not a nav_msgs/OccupancyGrid: {_reason(err)}; a map message needs info.width, info.height, "
+            "info.resolution, info.origin and data", path=where
+        ) from None
+    if width <= 0 or height <= 0:
+        raise MapFormatError(f"the map is {width} x {height} cells (info.width x info.height); it needs at least one cell", path=where)
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise MapFormatError(f"info.resolution must be metres per cell > 0, got {resolution!r}", path=where)
+    if not (math.isfinite(ox) and math.isfinite(oy)):
+        raise MapFormatError(f"info.origin.position must be finite, got ({ox!r}, {oy!r})", path=where)
+    _yaw_of(orientation, where)
+    # info.resolution is a float32 field: take the shortest decimal that float32 stores as it (0.05, not 0.0500000007).
+    resolution = float(str(np.float32(resolution)))
+    data = np.asarray(raw)
+    if data.dtype.kind not in "iu":
+        data = np.asarray(raw, dtype=np.int64) if data.size else data.astype(np.int64)
+    data = data.astype(np.int64).ravel()
+    if data.size != width * height:
+        raise MapFormatError(
+            f"data has {data.size} values but info.width x info.height is {width} x {height} = {width * height}", path=where
+        )
+    bad = (data < OCC_UNKNOWN) | (data > OCC_OCCUPIED)
+    if bad.any():
+        first = int(np.flatnonzero(bad)[0])
+        raise MapFormatError(
+            f"data holds {int(bad.sum())} values outside -1..100 (the first, {int(data[first])}, at index {first}); "
+            "an OccupancyGrid holds -1 (unknown) or 0..100", path=where
+        )
+    # Message row 0 is the bottom of the map (smallest y); grid row 0 is the top.
+    values = np.flipud(data.reshape(height, width))
+    unknown_mask = values == OCC_UNKNOWN
+    cost = None
+    if costs:
+        lethal = COST_LETHAL if occupied_value is None else occupied_value
+        occupied = values >= lethal
+        cost = 1.0 + float(cost_weight) * np.clip(values, OCC_FREE, None) / OCC_OCCUPIED
+    elif occupied_value is None:
+        occupied = values >= OCC_OCCUPIED
+    else:
+        occupied = values >= occupied_value
+        unknown_mask = unknown_mask | ((values > free_value) & ~occupied)
+    blocked = blocked_with_unknown(occupied & ~unknown_mask, unknown_mask, unknown, where)
+    return Grid(blocked, cost=cost, resolution=resolution, origin=(ox, oy), unknown=unknown_mask, source=where)
+
+
+def read_bag_paths(path: str | Path, *, topic: str | None = None) -> dict[str, tuple[str, np.ndarray]]:
+    """The last ``nav_msgs/Path`` of each Path topic (or of ``topic``): topic -> (frame_id, (N, 2) x, y metres)."""
+    with _open_bag(path) as reader:
+        topics = [t for t in _topics(reader) if t.msgtype == PATH]
+        if topic is not None:
+            topics = [_select_topic(reader, path, topic, (PATH,))]
+        found = {}
+        for t in topics:
+            messages = _messages(reader, path, t)
+            if not messages:
+                continue
+            connection, raw = messages[-1][1]
+            message = reader.deserialize(raw, connection.msgtype)
+            xy = np.array([[p.pose.position.x, p.pose.position.y] for p in message.poses], dtype=float).reshape(-1, 2)
+            found[t.topic] = (message.header.frame_id, xy)
+        return found
+
+
+# ----------------------------------------------------------------------------------------------- writing
+
+
+def _grid_values(grid: Grid, unknown: np.ndarray | None) -> np.ndarray:
+    """OccupancyGrid values of ``grid`` in grid row order: 100 blocked, 0 free, -1 unknown."""
+    values = np.where(grid.blocked, OCC_OCCUPIED, OCC_FREE).astype(np.int8)
+    if unknown is not None:
+        values[unknown] = OCC_UNKNOWN
+    return values
+
+
+def _quaternion(yaw: float) -> tuple[float, float, float, float]:
+    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+def path_headings(waypoints: np.ndarray) -> np.ndarray:
+    """The yaw (radians) of each waypoint: towards the next one; the last keeps the final segment's heading.
+
+    A single waypoint has heading 0; a repeated point takes the heading of the segment before it.
+
+    >>> path_headings(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])).round(4).tolist()
+    [0.0, 1.5708, 1.5708]
+    """
+    points = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+    yaw = np.zeros(len(points))
+    for i in range(len(points) - 1):
+        dx, dy = points[i + 1] - points[i]
+        yaw[i] = math.atan2(dy, dx) if (dx or dy) else (yaw[i - 1] if i else 0.0)
+    if len(points) > 1:
+        yaw[-1] = yaw[-2]
+    return yaw
+
+
+def write_plan_bag(
+    route: "WorldPlan",
+    path: str | Path,
+    *,
+    inflated: bool = False,
+    search: bool = False,
+    stamp_ns: int | None = None,
+    map_topic: str = "/map",
+    plan_topic: str = "/plan",
+    search_topic: str = "/search",
+) -> Path:
+    """Write ``route``'s map, path and (``search=True``) searched cells to a bag; the format follows the suffix.
+
+    ``.mcap`` (MCAP, ROS 2), ``.db3`` (rosbag2 sqlite3) or ``.bag`` (ROS 1);
+    see the module docstring for the topics and their content. ``inflated``
+    writes the grid the plan was made on (obstacles grown by the robot's radius)
+    as the map. ``search`` needs a plan made with ``trace=True``. ``stamp_ns``
+    (nanoseconds since the epoch; default now) stamps every message. An
+    existing file at ``path`` is replaced. Returns the path.
+    """
+    _rosbags()
+    from rosbags.typesys import Stores, get_typestore
+
+    target = Path(path)
+    suffix = target.suffix.lower()
+    if suffix not in WRITE_SUFFIXES:
+        raise InvalidRequestError(
+            f"cannot write a bag as {target.name!r}; use one of " + ", ".join(f"{s} ({n})" for s, n in WRITE_SUFFIXES.items())
+        )
+    grid = route.grid if inflated else route.map
+    if grid.resolution is None:
+        raise InvalidRequestError("the plan's map has no resolution; a bag's map needs metres per cell")
+    trace = route.result.trace
+    if search and trace is None:
+        raise InvalidRequestError("search=True needs a plan made with trace=True (WorldPlanner.plan(..., trace=True))")
+    if stamp_ns is None:
+        stamp_ns = time.time_ns()
+    if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, (int, np.integer)) or stamp_ns < 0:
+        raise InvalidRequestError(f"stamp_ns must be an integer of nanoseconds >= 0, got {stamp_ns!r}")
+    stamp_ns = int(stamp_ns)
+    ros1 = suffix == ".bag"
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.LATEST)
+    messages = [(map_topic, OCCUPANCY_GRID, _grid_message(store, grid, _grid_values(grid, route.map.unknown), stamp_ns, ros1))]
+    if search:
+        values = np.zeros(grid.shape, dtype=np.int8)
+        values[trace.reached] = SEARCH_REACHED
+        if len(trace.order):
+            values[trace.order[:, 0], trace.order[:, 1]] = SEARCH_EXPANDED
+        messages.append((search_topic, OCCUPANCY_GRID, _grid_message(store, grid, values, stamp_ns, ros1)))
+    messages.append((plan_topic, PATH, _path_message(store, route.waypoints, stamp_ns, ros1)))
+
+    directory = target.parent if str(target.parent) else Path(".")
+    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=directory))
+    try:
+        if ros1:
+            from rosbags.rosbag1 import Writer as Writer1
+
+            staged = work / target.name
+            with Writer1(staged) as writer:
+                for topic, msgtype, message in messages:
+                    connection = writer.add_connection(topic, msgtype, typestore=store, latching=1)
+                    writer.write(connection, stamp_ns, store.serialize_ros1(message, msgtype))
+        else:
+            from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+
+            plugin = StoragePlugin.MCAP if suffix == ".mcap" else StoragePlugin.SQLITE3
+            bag_dir = work / "bag"
+            with Writer2(bag_dir, version=9, storage_plugin=plugin) as writer:
+                for topic, msgtype, message in messages:
+                    connection = writer.add_connection(topic, msgtype, typestore=store)
+                    writer.write(connection, stamp_ns, store.serialize_cdr(message, msgtype))
+            stored = [p for p in bag_dir.iterdir() if p.suffix == suffix]
+            if len(stored) != 1:  # pragma: no cover - rosbags writes one storage file per bag
+                raise MapFormatError(f"expected one {suffix} file in the written bag, found {len(stored)}", path=target)
+            staged = stored[0]
+        os.chmod(staged, 0o666 & ~_umask())
+        os.replace(staged, target)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return target
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _header(store: Any, stamp_ns: int, ros1: bool) -> Any:
+    T = store.types
+    stamp = T["builtin_interfaces/msg/Time"](sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+    if ros1:
+        return T["std_msgs/msg/Header"](seq=0, stamp=stamp, frame_id=_FRAME)
+    return T["std_msgs/msg/Header"](stamp=stamp, frame_id=_FRAME)
+
+
+def _pose(store: Any, x: float, y: float, yaw: float) -> Any:
+    T = store.types
+    qx, qy, qz, qw = _quaternion(yaw)
+    return T["geometry_msgs/msg/Pose"](
+        position=T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=0.0),
+        orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+    )
+
+
+def _grid_message(store: Any, grid: Grid, values: np.ndarray, stamp_ns: int, ros1: bool) -> Any:
+    T = store.types
+    ox, oy = grid.origin if grid.origin is not None else (0.0, 0.0)
+    stamp = T["builtin_interfaces/msg/Time"](sec=stamp_ns // 1_000_000_000, nanosec=stamp_ns % 1_000_000_000)
+    info = T["nav_msgs/msg/MapMetaData"](
+        map_load_time=stamp, resolution=float(grid.resolution), width=grid.cols, height=grid.rows,
+        origin=_pose(store, ox, oy, 0.0),
+    )
+    # Grid row 0 is the top; the message's row 0 is the bottom.
+    data = np.ascontiguousarray(np.flipud(values).ravel(), dtype=np.int8)
+    return T[OCCUPANCY_GRID](header=_header(store, stamp_ns, ros1), info=info, data=data)
+
+
+def _path_message(store: Any, waypoints: np.ndarray, stamp_ns: int, ros1: bool) -> Any:
+    T = store.types
+    points = np.asarray(waypoints, dtype=float).reshape(-1, 2)
+    poses = [
+        T["geometry_msgs/msg/PoseStamped"](header=_header(store, stamp_ns, ros1), pose=_pose(store, x, y, yaw))
+        for (x, y), yaw in zip(points.tolist(), path_headings(points).tolist())
+    ]
+    return T[PATH](header=_header(store, stamp_ns, ros1), poses=poses)
+
+
+def map_reader(path: str | Path, **options: Any) -> Grid:
+    """The ``load_map`` entry for bags: the options of :func:`load_bag_map`."""
+    valid = {"topic", "index", "time_ns", "unknown", "occupied_thresh", "free_thresh", "costs", "cost_weight"}
+    extra = sorted(set(options) - valid)
+    if extra:
+        raise MapFormatError(f"options {extra} do not apply to bags; valid: {', '.join(sorted(valid))}", path=path)
+    return load_bag_map(path, **options)
