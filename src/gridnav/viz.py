@@ -181,6 +181,74 @@ def plot_world_plan(
     return ax
 
 
+def plot_bag(
+    path: Any,
+    ax: "Axes | None" = None,
+    *,
+    topic: str | None = None,
+    search_topic: str = "/search",
+    title: str | None = None,
+    crop_to_known: bool = False,
+) -> "Axes":
+    """Draw what a ROS bag holds, read back from the file: its map, searched cells and paths, in metres.
+
+    The map is the last message of ``topic`` (default ``/map`` when the bag has
+    it, else its only map topic), drawn as :func:`plot_world_plan` draws maps;
+    the last ``search_topic`` grid, when the bag has one (as
+    :meth:`gridnav.WorldPlan.to_bag` writes it with ``search=True``), shades
+    the expanded and reached cells; every ``nav_msgs/Path`` topic is a red line
+    from a red star (first pose) to a green star (last pose). Needs the
+    ``gridnav[ros]`` extra.
+    """
+    from matplotlib.colors import to_rgb
+
+    from .io.rosbag import SEARCH_EXPANDED, SEARCH_REACHED, bag_topics, load_bag_map, load_bag_values, read_bag_paths
+
+    topics = bag_topics(path)
+    grids = [t.topic for t in topics if t.is_grid]
+    if topic is None and "/map" in grids:
+        topic = "/map"
+    grid = load_bag_map(path, topic=topic)
+    plt = _pyplot()
+    res, (ox, oy) = grid.resolution, grid.origin
+    if ax is None:
+        longest = max(grid.shape)
+        _, ax = plt.subplots(figsize=(7 * grid.cols / longest + 0.8, 7 * grid.rows / longest + 0.6))
+    image = np.ones(grid.shape + (3,))
+    if search_topic in grids and search_topic != topic:
+        search = load_bag_values(path, topic=search_topic)
+        if search.shape == grid.shape:
+            image[search >= SEARCH_REACHED] = to_rgb(COLORS["visited"])
+            image[search >= SEARCH_EXPANDED] = to_rgb(COLORS["expanded"])
+    unknown = grid.unknown if grid.unknown is not None else np.zeros(grid.shape, dtype=bool)
+    image[unknown] = to_rgb(COLORS["map_unknown"])
+    image[grid.blocked & ~unknown] = to_rgb(COLORS["blocked"])
+    extent = (ox, ox + grid.cols * res, oy, oy + grid.rows * res)
+    ax.imshow(image, interpolation="nearest", origin="upper", extent=extent)
+    for _, (_, points) in sorted(read_bag_paths(path).items()):
+        if len(points):
+            ax.plot(points[:, 0], points[:, 1], color=COLORS["path"], linewidth=1.8)
+            for point, colour in ((points[0], COLORS["start"]), (points[-1], COLORS["goal"])):
+                ax.plot(*point, marker="*", color=colour, markersize=14, markeredgecolor="black", linestyle="none")
+    xlim, ylim = (extent[0], extent[1]), (extent[2], extent[3])
+    if crop_to_known and (~unknown).any():
+        rows, cols = np.nonzero(~unknown)
+        margin = 10
+        c0, c1 = max(cols.min() - margin, 0), min(cols.max() + 1 + margin, grid.cols)
+        r0, r1 = max(rows.min() - margin, 0), min(rows.max() + 1 + margin, grid.rows)
+        xlim = (ox + c0 * res, ox + c1 * res)
+        ylim = (oy + (grid.rows - r1) * res, oy + (grid.rows - r0) * res)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    from pathlib import Path
+
+    ax.set_title(title if title is not None else f"{Path(str(path)).name}: {', '.join(t.topic for t in topics)}")
+    return ax
+
+
 def save_figure(ax: "Axes", path: Any, dpi: int = 120) -> None:
     """Save the Axes' figure as PNG atomically and close it."""
     import io

@@ -12,10 +12,13 @@ from . import EXIT_NO_PATH, EXIT_OK, cli
 from ._params import CELL, POINT, check_writable, planning_options
 
 OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
+BAG_OUT_SUFFIXES = (".mcap", ".db3", ".bag")
 
 
 @cli.command("plan")
-@click.argument("map_path", metavar="MAP", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="MAP", type=click.Path(path_type=Path))
+@click.option("--topic", default=None,
+              help="Map topic of a ROS bag (.mcap, .db3, .bag or a rosbag2 folder); its last message is used.")
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
@@ -34,14 +37,17 @@ OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image plan [default: blocked].")
 @click.option("--simplify", is_flag=True, help="Keep only the turns and the ends as waypoints.")
+@click.option("--include-search", is_flag=True, help="With a bag --out: also write the searched cells as the /search grid.")
+@click.option("--inflated-map", is_flag=True, help="With a bag --out: write the map inflated by the robot's radius as /map.")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
-                   ".yaml nav_msgs/Path).")
+                   ".yaml nav_msgs/Path, or a ROS bag of /map and /plan: .mcap, .db3 rosbag2, .bag ROS 1).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
-def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
-                 inflation_radius, cost_scaling, unknown, simplify, as_json, out, plot, **plan_options) -> int:
+def plan_command(map_path: Path, topic, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
+                 inflation_radius, cost_scaling, unknown, simplify, include_search, inflated_map, as_json, out, plot,
+                 **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
     goal = None if not goal else goal[0] if len(goal) == 1 else list(goal)  # several --goal: the cheapest
     from ..io import load_map
@@ -60,22 +66,37 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
         raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
     robot_options = {"--robot-radius": robot_radius, "--goal-tolerance": goal_tolerance, "--start-escape": start_escape,
                      "--inflation-radius": inflation_radius}
+    map_options = {} if unknown is None else {"unknown": unknown}
+    if topic is not None:
+        map_options["topic"] = topic
+    bag_out = out is not None and out.suffix.lower() in BAG_OUT_SUFFIXES
+    if (include_search or inflated_map) and not bag_out:
+        raise click.UsageError("--include-search and --inflated-map apply to a bag --out (.mcap, .db3, .bag)")
     if world_form:
         if robot_radius is None:
             raise click.UsageError("--start-xy/--goal-xy need --robot-radius R in metres (0 for a point robot)")
-        if out is not None and out.suffix.lower() not in OUT_SUFFIXES:
-            raise click.BadParameter(f"{str(out)!r} must end in {', '.join(OUT_SUFFIXES)}", param_hint="--out")
+        if out is not None and out.suffix.lower() not in OUT_SUFFIXES + BAG_OUT_SUFFIXES:
+            raise click.BadParameter(f"{str(out)!r} must end in {', '.join(OUT_SUFFIXES + BAG_OUT_SUFFIXES)}",
+                                     param_hint="--out")
         check_writable(out, "--out")
         check_writable(plot, "--plot")
-        return _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, unknown, simplify, as_json, out, plot, plan_options)
+        if bag_out:
+            from ..io.rosbag import _rosbags
+
+            _rosbags()  # a missing extra fails before planning
+        return _plan_world(map_path, map_options, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
+                           inflation_radius, cost_scaling, unknown, simplify, include_search, inflated_map, as_json,
+                           out, plot, plan_options)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         raise click.UsageError(f"{', '.join(given)} apply to --start-xy/--goal-xy (metres), not to cells")
 
+    if bag_out:
+        raise click.BadParameter(f"{str(out)!r}: a bag holds a plan in metres; plan with --start-xy and --goal-xy",
+                                 param_hint="--out")
     check_writable(out, "--out")
     check_writable(plot, "--plot")
-    grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
+    grid = load_map(map_path, **map_options)
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
     record = result.to_dict()
@@ -97,15 +118,20 @@ def plan_command(map_path: Path, start, goal, start_xy, goal_xy, robot_radius, g
     return EXIT_OK if result else EXIT_NO_PATH
 
 
-def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, unknown, simplify, as_json, out, plot, plan_options) -> int:
-    from ..robot import WorldPlanner
+def _plan_world(map_path, map_options, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
+                cost_scaling, unknown, simplify, include_search, inflated_map, as_json, out, plot, plan_options) -> int:
+    from ..io import load_map
     from ..io.atomic import atomic_write_text
+    from ..io.rosbag import is_bag
+    from ..robot import WorldPlanner
 
-    planner = WorldPlanner(map_path, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
+    source = map_path
+    if "topic" in map_options or is_bag(map_path):
+        source, unknown = load_map(map_path, **map_options), None  # the loader applied --unknown
+    planner = WorldPlanner(source, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
-                         simplify=simplify)
+                         simplify=simplify, trace=include_search)
     record = route.to_dict()
     if as_json:
         click.echo(json.dumps(record))
@@ -120,7 +146,9 @@ def _plan_world(map_path, start_xy, goal_xy, robot_radius, goal_tolerance, start
             click.echo(f"goal moved  {route.goal_offset_m:.3f} m to cell {tuple(route.goal_cell)}")
         if route.reason:
             click.echo(f"reason      {route.reason}")
-    if out is not None:
+    if out is not None and out.suffix.lower() in BAG_OUT_SUFFIXES:
+        route.to_bag(out, inflated=inflated_map, search=include_search)
+    elif out is not None:
         from ..io.paths import format_path
 
         atomic_write_text(out, format_path(route, out.suffix.lower()))

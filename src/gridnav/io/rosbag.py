@@ -79,8 +79,8 @@ if TYPE_CHECKING:
 __all__ = [
     "BAG_SUFFIXES", "WRITE_SUFFIXES", "INSTALL_HINT", "OCCUPANCY_GRID", "COSTMAP", "PATH", "GRID_TYPES",
     "MAPSAVER_OCCUPIED_THRESH", "MAPSAVER_FREE_THRESH", "COST_LETHAL", "SEARCH_EXPANDED", "SEARCH_REACHED",
-    "BagTopic", "is_bag", "bag_topics", "load_bag_map", "occupancy_grid_to_grid", "costmap_to_occupancy",
-    "read_bag_paths", "write_plan_bag",
+    "BagTopic", "is_bag", "bag_topics", "describe_bag", "load_bag_map", "load_bag_values", "occupancy_grid_to_grid",
+    "costmap_to_occupancy", "path_headings", "read_bag_paths", "write_plan_bag",
 ]
 
 INSTALL_HINT = "pip install 'gridnav[ros]'"
@@ -260,10 +260,27 @@ def load_bag_map(
     whose data does not fill width x height) are :class:`gridnav.MapFormatError`
     naming the bag and, for a topic, the topics it has.
     """
+    message, where = _load_message(path, topic, index, time_ns)
+    return occupancy_grid_to_grid(message, unknown=unknown, occupied_thresh=occupied_thresh, free_thresh=free_thresh,
+                                  costs=costs, cost_weight=cost_weight, source=where)
+
+
+def load_bag_values(path: str | Path, *, topic: str | None = None, index: int | None = None,
+                    time_ns: int | None = None) -> np.ndarray:
+    """The OccupancyGrid values (-1, 0..100; a Costmap's translated) of one map message, as an int8 array.
+
+    Chosen as in :func:`load_bag_map`; in grid row order (row 0 = the top,
+    the message's last row), checked as there.
+    """
+    message, where = _load_message(path, topic, index, time_ns)
+    return _checked_values(message, where)[0]
+
+
+def _load_message(path: str | Path, topic: str | None, index: int | None, time_ns: int | None) -> tuple[Any, str]:
     with _open_bag(path) as reader:
         chosen = _select_topic(reader, path, topic)
         messages = _messages(reader, path, chosen)
-        position, stamp = _pick(messages, path, chosen, index, time_ns)
+        position, _ = _pick(messages, path, chosen, index, time_ns)
         connection, raw = messages[position][1]
         try:
             message = reader.deserialize(raw, connection.msgtype)
@@ -272,8 +289,7 @@ def load_bag_map(
     where = f"{path} {chosen.topic}[{position}]"
     if chosen.msgtype == COSTMAP:
         message = _costmap_as_grid_message(message, where)
-    return occupancy_grid_to_grid(message, unknown=unknown, occupied_thresh=occupied_thresh, free_thresh=free_thresh,
-                                  costs=costs, cost_weight=cost_weight, source=where)
+    return message, where
 
 
 @dataclass(frozen=True)
@@ -345,6 +361,51 @@ def _yaw_of(orientation: Any, where: str) -> None:
         )
 
 
+def _checked_values(message: Any, where: str) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """(values in grid row order, resolution, origin) of an OccupancyGrid-shaped message, every field checked."""
+    try:
+        info = message.info
+        width, height = int(info.width), int(info.height)
+        resolution = float(info.resolution)
+        position, orientation = info.origin.position, info.origin.orientation
+        ox, oy = float(position.x), float(position.y)
+        raw = message.data
+    except (AttributeError, TypeError, ValueError) as err:
+        raise MapFormatError(
+            f"not a nav_msgs/OccupancyGrid: {_reason(err)}; a map message needs info.width, info.height, "
+            "info.resolution, info.origin and data", path=where
+        ) from None
+    if width <= 0 or height <= 0:
+        raise MapFormatError(f"the map is {width} x {height} cells (info.width x info.height); it needs at least one cell", path=where)
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise MapFormatError(f"info.resolution must be metres per cell > 0, got {resolution!r}", path=where)
+    if not (math.isfinite(ox) and math.isfinite(oy)):
+        raise MapFormatError(f"info.origin.position must be finite, got ({ox!r}, {oy!r})", path=where)
+    _yaw_of(orientation, where)
+    # info.resolution is a float32 field: take the shortest decimal that float32 stores as it (0.05, not 0.0500000007).
+    resolution = float(str(np.float32(resolution)))
+    data = np.asarray(raw)
+    if data.dtype == np.uint8:
+        data = data.view(np.int8)  # the bytes of an int8[] field read unsigned: 255 is -1
+    if data.size and data.dtype.kind not in "iu":
+        raise MapFormatError(f"data must be integers (-1 or 0..100), got {data.dtype} values", path=where)
+    data = data.astype(np.int64).ravel()
+    if data.size != width * height:
+        raise MapFormatError(
+            f"data has {data.size} values but info.width x info.height is {width} x {height} = {width * height}", path=where
+        )
+    bad = (data < OCC_UNKNOWN) | (data > OCC_OCCUPIED)
+    if bad.any():
+        first = int(np.flatnonzero(bad)[0])
+        raise MapFormatError(
+            f"data holds {int(bad.sum())} values outside -1..100 (the first, {int(data[first])}, at index {first}); "
+            "an OccupancyGrid holds -1 (unknown) or 0..100", path=where
+        )
+    # Message row 0 is the bottom of the map (smallest y); grid row 0 is the top.
+    values = np.flipud(data.reshape(height, width)).astype(np.int8)
+    return values, resolution, (ox, oy)
+
+
 def occupancy_grid_to_grid(
     message: Any,
     *,
@@ -384,44 +445,7 @@ def occupancy_grid_to_grid(
     if isinstance(cost_weight, bool) or not isinstance(cost_weight, (int, float)) or not (math.isfinite(cost_weight) and cost_weight >= 0):
         raise InvalidRequestError(f"cost_weight must be a finite number >= 0, got {cost_weight!r}")
     occupied_value, free_value = _check_thresholds(occupied_thresh, free_thresh, costs)
-    try:
-        info = message.info
-        width, height = int(info.width), int(info.height)
-        resolution = float(info.resolution)
-        position, orientation = info.origin.position, info.origin.orientation
-        ox, oy = float(position.x), float(position.y)
-        raw = message.data
-    except (AttributeError, TypeError, ValueError) as err:
-        raise MapFormatError(
-            f"not a nav_msgs/OccupancyGrid: {_reason(err)}; a map message needs info.width, info.height, "
-            "info.resolution, info.origin and data", path=where
-        ) from None
-    if width <= 0 or height <= 0:
-        raise MapFormatError(f"the map is {width} x {height} cells (info.width x info.height); it needs at least one cell", path=where)
-    if not (math.isfinite(resolution) and resolution > 0):
-        raise MapFormatError(f"info.resolution must be metres per cell > 0, got {resolution!r}", path=where)
-    if not (math.isfinite(ox) and math.isfinite(oy)):
-        raise MapFormatError(f"info.origin.position must be finite, got ({ox!r}, {oy!r})", path=where)
-    _yaw_of(orientation, where)
-    # info.resolution is a float32 field: take the shortest decimal that float32 stores as it (0.05, not 0.0500000007).
-    resolution = float(str(np.float32(resolution)))
-    data = np.asarray(raw)
-    if data.dtype.kind not in "iu":
-        data = np.asarray(raw, dtype=np.int64) if data.size else data.astype(np.int64)
-    data = data.astype(np.int64).ravel()
-    if data.size != width * height:
-        raise MapFormatError(
-            f"data has {data.size} values but info.width x info.height is {width} x {height} = {width * height}", path=where
-        )
-    bad = (data < OCC_UNKNOWN) | (data > OCC_OCCUPIED)
-    if bad.any():
-        first = int(np.flatnonzero(bad)[0])
-        raise MapFormatError(
-            f"data holds {int(bad.sum())} values outside -1..100 (the first, {int(data[first])}, at index {first}); "
-            "an OccupancyGrid holds -1 (unknown) or 0..100", path=where
-        )
-    # Message row 0 is the bottom of the map (smallest y); grid row 0 is the top.
-    values = np.flipud(data.reshape(height, width))
+    values, resolution, (ox, oy) = _checked_values(message, where)
     unknown_mask = values == OCC_UNKNOWN
     cost = None
     if costs:
@@ -435,6 +459,34 @@ def occupancy_grid_to_grid(
         unknown_mask = unknown_mask | ((values > free_value) & ~occupied)
     blocked = blocked_with_unknown(occupied & ~unknown_mask, unknown_mask, unknown, where)
     return Grid(blocked, cost=cost, resolution=resolution, origin=(ox, oy), unknown=unknown_mask, source=where)
+
+
+def describe_bag(path: str | Path) -> list[dict[str, Any]]:
+    """One record per topic: ``topic``, ``type``, ``messages``; map topics add the last message's
+    ``width``, ``height``, ``resolution`` and ``origin`` (x, y)."""
+    records = []
+    with _open_bag(path) as reader:
+        for t in _topics(reader):
+            record: dict[str, Any] = {"topic": t.topic, "type": t.msgtype, "messages": t.count}
+            if t.is_grid:
+                messages = _messages(reader, path, t)
+                if messages:
+                    connection, raw = messages[-1][1]
+                    try:
+                        message = reader.deserialize(raw, connection.msgtype)
+                    except Exception as err:
+                        raise MapFormatError(f"cannot decode the last message of {t.topic} ({_reason(err)})", path=path) from None
+                    if t.msgtype == COSTMAP:
+                        meta = message.metadata
+                        width, height, resolution, origin = meta.size_x, meta.size_y, meta.resolution, meta.origin
+                    else:
+                        info = message.info
+                        width, height, resolution, origin = info.width, info.height, info.resolution, info.origin
+                    record.update({"width": int(width), "height": int(height),
+                                   "resolution": float(str(np.float32(resolution))),
+                                   "origin": [float(origin.position.x), float(origin.position.y)]})
+            records.append(record)
+    return records
 
 
 def read_bag_paths(path: str | Path, *, topic: str | None = None) -> dict[str, tuple[str, np.ndarray]]:

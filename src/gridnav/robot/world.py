@@ -154,6 +154,20 @@ class WorldPlan:
         record["length_m"] = None if not self.result.found else float(self.length_m)
         return record
 
+    def to_bag(self, path: str | Path, *, inflated: bool = False, search: bool = False,
+               stamp_ns: int | None = None) -> Path:
+        """Write the map (``/map``), the path (``/plan``) and optionally the search (``/search``) to a ROS bag.
+
+        The format follows the suffix: ``.mcap`` (opens in Foxglove), ``.db3``
+        (rosbag2 sqlite3) or ``.bag`` (ROS 1); needs the ``gridnav[ros]``
+        extra. ``inflated=True`` writes the inflated grid as the map;
+        ``search=True`` needs a plan made with ``trace=True``. See
+        :func:`gridnav.io.rosbag.write_plan_bag`.
+        """
+        from ..io.rosbag import write_plan_bag
+
+        return write_plan_bag(self, path, inflated=inflated, search=search, stamp_ns=stamp_ns)
+
     def __repr__(self) -> str:
         if self:
             return f"<WorldPlan FOUND length_m={self.length_m:.3f} waypoints={len(self.waypoints)}>"
@@ -256,6 +270,7 @@ class WorldPlanner:
         goal_tolerance_m: float | None = None,
         start_escape_m: float | None = None,
         simplify: bool = False,
+        trace: bool = False,
     ) -> WorldPlan:
         """Plan from ``start_xy`` to ``goal_xy`` (map-frame metres).
 
@@ -278,6 +293,8 @@ class WorldPlanner:
         column); the result then has ``goal_adjusted`` True and ``goal_offset_m``.
 
         ``simplify=True`` keeps only the turns and the ends as waypoints.
+        ``trace=True`` records the search (``result.trace``), for figures and
+        :meth:`WorldPlan.to_bag` ``(search=True)``.
         """
         start_pt = _point("start_xy", start_xy)
         goal_pt = _point("goal_xy", goal_xy)
@@ -314,7 +331,7 @@ class WorldPlanner:
                     (goal, offset), adjusted = found, True
 
         # 3) Plan on the inflated grid with the core planner.
-        result = self.planner.plan(start, goal)
+        result = self.planner.plan(start, goal, trace=trace)
         path = simplify_path(result.path) if simplify else result.path
         waypoints = path_to_world(grid, path)
         length_m = float(result.length) * grid.resolution if result.found else float("nan")  # type: ignore[operator]
