@@ -80,7 +80,7 @@ __all__ = [
     "BAG_SUFFIXES", "WRITE_SUFFIXES", "INSTALL_HINT", "OCCUPANCY_GRID", "COSTMAP", "PATH", "GRID_TYPES",
     "MAPSAVER_OCCUPIED_THRESH", "MAPSAVER_FREE_THRESH", "COST_LETHAL", "SEARCH_EXPANDED", "SEARCH_REACHED",
     "BagTopic", "is_bag", "bag_topics", "describe_bag", "load_bag_map", "load_bag_values", "occupancy_grid_to_grid",
-    "costmap_to_occupancy", "path_headings", "read_bag_paths", "write_plan_bag",
+    "costmap_to_occupancy", "path_headings", "read_bag_paths", "write_plan_bag", "write_map_bag",
 ]
 
 INSTALL_HINT = "pip install 'gridnav[ros]'"
@@ -560,37 +560,66 @@ def write_plan_bag(
     (nanoseconds since the epoch; default now) stamps every message. An
     existing file at ``path`` is replaced. Returns the path.
     """
-    _rosbags()
-    from rosbags.typesys import Stores, get_typestore
-
-    target = Path(path)
-    suffix = target.suffix.lower()
-    if suffix not in WRITE_SUFFIXES:
-        raise InvalidRequestError(
-            f"cannot write a bag as {target.name!r}; use one of " + ", ".join(f"{s} ({n})" for s, n in WRITE_SUFFIXES.items())
-        )
+    target = _bag_target(path)
     grid = route.grid if inflated else route.map
-    if grid.resolution is None:
-        raise InvalidRequestError("the plan's map has no resolution; a bag's map needs metres per cell")
     trace = route.result.trace
     if search and trace is None:
         raise InvalidRequestError("search=True needs a plan made with trace=True (WorldPlanner.plan(..., trace=True))")
+    values = [(map_topic, _grid_values(grid, route.map.unknown))]
+    if search:
+        searched = np.zeros(grid.shape, dtype=np.int8)
+        searched[trace.reached] = SEARCH_REACHED
+        if len(trace.order):
+            searched[trace.order[:, 0], trace.order[:, 1]] = SEARCH_EXPANDED
+        values.append((search_topic, searched))
+
+    def build(store: Any, ros1: bool, stamp: int) -> list[tuple[str, str, Any]]:
+        messages = [(topic, OCCUPANCY_GRID, _grid_message(store, grid, v, stamp, ros1)) for topic, v in values]
+        return messages + [(plan_topic, PATH, _path_message(store, route.waypoints, stamp, ros1))]
+
+    return _write_bag(target, grid, build, stamp_ns)
+
+
+def write_map_bag(grid: Grid, path: str | Path, *, topic: str = "/map", stamp_ns: int | None = None) -> Path:
+    """Write ``grid`` as one ``nav_msgs/OccupancyGrid`` on ``topic`` (100 blocked, 0 free, -1 unknown).
+
+    The format follows the suffix as in :func:`write_plan_bag`; the grid needs
+    a ``resolution``. A map_server map becomes a bag Foxglove or RViz shows.
+    """
+    target = _bag_target(path)
+    values = _grid_values(grid, grid.unknown)
+
+    def build(store: Any, ros1: bool, stamp: int) -> list[tuple[str, str, Any]]:
+        return [(topic, OCCUPANCY_GRID, _grid_message(store, grid, values, stamp, ros1))]
+
+    return _write_bag(target, grid, build, stamp_ns)
+
+
+def _bag_target(path: str | Path) -> Path:
+    _rosbags()
+    target = Path(path)
+    if target.suffix.lower() not in WRITE_SUFFIXES:
+        raise InvalidRequestError(
+            f"cannot write a bag as {target.name!r}; use one of " + ", ".join(f"{s} ({n})" for s, n in WRITE_SUFFIXES.items())
+        )
+    return target
+
+
+def _write_bag(target: Path, grid: Grid, build: Any, stamp_ns: int | None) -> Path:
+    """Write the messages ``build(store, ros1, stamp)`` gives, all at ``stamp_ns``, to ``target`` atomically."""
+    from rosbags.typesys import Stores, get_typestore
+
+    if grid.resolution is None:
+        raise InvalidRequestError("the map has no resolution; a bag's map needs metres per cell (Grid(..., resolution=))")
     if stamp_ns is None:
         stamp_ns = time.time_ns()
     if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, (int, np.integer)) or stamp_ns < 0:
         raise InvalidRequestError(f"stamp_ns must be an integer of nanoseconds >= 0, got {stamp_ns!r}")
     stamp_ns = int(stamp_ns)
+    suffix = target.suffix.lower()
     ros1 = suffix == ".bag"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.LATEST)
-    messages = [(map_topic, OCCUPANCY_GRID, _grid_message(store, grid, _grid_values(grid, route.map.unknown), stamp_ns, ros1))]
-    if search:
-        values = np.zeros(grid.shape, dtype=np.int8)
-        values[trace.reached] = SEARCH_REACHED
-        if len(trace.order):
-            values[trace.order[:, 0], trace.order[:, 1]] = SEARCH_EXPANDED
-        messages.append((search_topic, OCCUPANCY_GRID, _grid_message(store, grid, values, stamp_ns, ros1)))
-    messages.append((plan_topic, PATH, _path_message(store, route.waypoints, stamp_ns, ros1)))
-
+    messages = build(store, ros1, stamp_ns)
     directory = target.parent if str(target.parent) else Path(".")
     work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=directory))
     try:
