@@ -310,7 +310,7 @@ def costmap_to_occupancy(costs: np.ndarray) -> np.ndarray:
     """Nav2 costmap values (0..255) on the OccupancyGrid scale (-1, 0..100), by Nav2's publisher table.
 
     >>> costmap_to_occupancy(np.array([0, 1, 128, 252, 253, 254, 255], dtype=np.uint8)).tolist()
-    [0, 1, 50, 97, 99, 100, -1]
+    [0, 1, 50, 98, 99, 100, -1]
     """
     table = np.empty(256, dtype=np.int8)
     table[0] = 0
