@@ -339,8 +339,9 @@ def _check_path_message(poses, waypoints):
 def test_plan_written_to_a_bag_reads_back_with_rosbags(tmp_path, suffix):
     grid = _test_grid()
     robot = gridnav.WorldPlanner(grid, robot_radius_m=0.1)
-    route = robot.plan((-0.75, 2.25), (1.25, 2.25), trace=True, simplify=True)
-    assert route
+    route = robot.plan((1.25, 2.25), (-0.75, 2.25), trace=True, simplify=True)
+    dx, dy = route.waypoints[-1] - route.waypoints[-2]
+    assert route and not (dy == 0 and dx > 0)  # the last segment's heading is not yaw 0, so the last pose's is checked
     stamp = 1_765_000_000_123_456_789
     path = route.to_bag(tmp_path / f"plan{suffix}", search=True, stamp_ns=stamp)
     assert path == tmp_path / f"plan{suffix}" and sorted(p.name for p in tmp_path.iterdir()) == [f"plan{suffix}"]
