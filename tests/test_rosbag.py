@@ -520,3 +520,25 @@ def test_cli_bag_out_needs_metres_and_bag_flags_need_a_bag(tmp_path, capsys):
     code, out, _ = run_cli(["plan", bag, "--start", "0,0", "--goal", "2,3"], capsys)  # cells on a bag's map
     assert code == 0 and "FOUND" in out
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap"]
+
+
+def test_cli_index_chooses_the_message(tmp_path, capsys):
+    import json
+
+    messages = [("/map", "nav_msgs/msg/OccupancyGrid",
+                 (lambda s, c=c: occupancy_message(s, _one_blocked(c, 6) if c else np.zeros(6), 6, 1, 0.5, (0.0, 0.0))),
+                 (c + 1) * 10**9) for c in range(3)]
+    bag = record(tmp_path, "rosbag2-sqlite3-folder", messages)
+    free = []
+    for index in ("0", "-1"):
+        code, out, err = run_cli(["info", bag, "--topic", "/map", "--index", index, "--json"], capsys)
+        assert code == 0, err
+        free.append(json.loads(out)["free"])
+    assert free == [6, 5]
+    code, out, _ = run_cli(["plan", bag, "--index", "0", "--start-xy", "0.25,0.25", "--goal-xy", "2.75,0.25",
+                            "--robot-radius", "0"], capsys)
+    assert code == 0
+    code, _, err = run_cli(["plan", bag, "--start-xy", "0.25,0.25", "--goal-xy", "2.75,0.25", "--robot-radius", "0"], capsys)
+    assert code == 3  # the last map has a wall at x = 1..1.5
+    code, _, err = run_cli(["info", bag, "--topic", "/map", "--index", "3"], capsys)
+    assert code == 2 and "index 3 is outside the 3 messages of /map (valid: -3..2)" in err and err.count("\n") == 1

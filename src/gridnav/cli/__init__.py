@@ -27,7 +27,7 @@ EXIT_NO_PATH = 3
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(package_name="gridnav")
 def cli() -> None:
-    """Path planning on occupancy-grid maps (Moving AI .map, ASCII grids, ROS map_server .yaml, images).
+    """Path planning on occupancy-grid maps (Moving AI .map, ASCII grids, ROS map_server .yaml, images, ROS bags).
 
     Exit codes: 0 found, 3 no path (or start/goal blocked, limit reached),
     2 bad input, 1 internal error.

@@ -17,9 +17,11 @@ from . import EXIT_OK, cli
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
               help="How unknown cells of a ROS map or image count [default: blocked].")
 @click.option("--topic", default=None, help="A ROS bag's map topic: show that map (its last message).")
+@click.option("--index", type=int, default=None, help="With a ROS bag: the map message at this position of the topic (0 first, -1 last).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
               help="A ROS bag: draw its map (/map or --topic), /search grid and paths to FILE.png.")
-def info_command(map_path: Path, as_json: bool, unknown: str | None, topic: str | None, plot: Path | None) -> int:
+def info_command(map_path: Path, as_json: bool, unknown: str | None, topic: str | None, index: int | None,
+                 plot: Path | None) -> int:
     """Show a map's size, resolution, origin and free/occupied/unknown cell counts.
 
     For a ROS bag (.mcap, .db3, .bag or a rosbag2 folder) without --topic: list
@@ -34,11 +36,13 @@ def info_command(map_path: Path, as_json: bool, unknown: str | None, topic: str 
         if not is_bag(map_path):
             raise click.BadParameter("draws a ROS bag (.mcap, .db3, .bag or a rosbag2 folder)", param_hint="--plot")
         check_writable(plot, "--plot")
-    if is_bag(map_path) and topic is None:
+    if is_bag(map_path) and topic is None and index is None:
         return _bag_info(map_path, as_json, plot)
     options = {} if unknown is None else {"unknown": unknown}
     if topic is not None:
         options["topic"] = topic
+    if index is not None:
+        options["index"] = index
     grid = load_map(map_path, **options)
     facts: dict[str, Any] = {
         "path": str(map_path),
@@ -52,6 +56,8 @@ def info_command(map_path: Path, as_json: bool, unknown: str | None, topic: str 
     }
     if topic is not None:
         facts["topic"] = topic
+    if index is not None:
+        facts["index"] = index
     if grid.unknown is not None:  # maps that know unknown cells: blocked = occupied (+ unknown when planned blocked)
         facts["occupied"] = int((grid.blocked & ~grid.unknown).sum())
     if grid.resolution is not None:

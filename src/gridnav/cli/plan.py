@@ -19,6 +19,8 @@ BAG_OUT_SUFFIXES = (".mcap", ".db3", ".bag")
 @click.argument("map_path", metavar="MAP", type=click.Path(path_type=Path))
 @click.option("--topic", default=None,
               help="Map topic of a ROS bag (.mcap, .db3, .bag or a rosbag2 folder); its last message is used.")
+@click.option("--index", type=int, default=None,
+              help="With a ROS bag: the map message at this position of the topic (0 first, -1 last) [default: -1].")
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
@@ -45,7 +47,7 @@ BAG_OUT_SUFFIXES = (".mcap", ".db3", ".bag")
               help="Also write the result to FILE: JSON; with --start-xy by suffix (.json, .csv waypoints, "
                    ".yaml nav_msgs/Path, or a ROS bag of /map and /plan: .mcap, .db3 rosbag2, .bag ROS 1).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None, help="Draw the map, search and path to FILE.png.")
-def plan_command(map_path: Path, topic, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
+def plan_command(map_path: Path, topic, index, start, goal, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape,
                  inflation_radius, cost_scaling, unknown, simplify, include_search, inflated_map, as_json, out, plot,
                  **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres)."""
@@ -69,6 +71,8 @@ def plan_command(map_path: Path, topic, start, goal, start_xy, goal_xy, robot_ra
     map_options = {} if unknown is None else {"unknown": unknown}
     if topic is not None:
         map_options["topic"] = topic
+    if index is not None:
+        map_options["index"] = index
     bag_out = out is not None and out.suffix.lower() in BAG_OUT_SUFFIXES
     if (include_search or inflated_map) and not bag_out:
         raise click.UsageError("--include-search and --inflated-map apply to a bag --out (.mcap, .db3, .bag)")
@@ -126,7 +130,7 @@ def _plan_world(map_path, map_options, start_xy, goal_xy, robot_radius, goal_tol
     from ..robot import WorldPlanner
 
     source = map_path
-    if "topic" in map_options or is_bag(map_path):
+    if "topic" in map_options or "index" in map_options or is_bag(map_path):
         source, unknown = load_map(map_path, **map_options), None  # the loader applied --unknown
     planner = WorldPlanner(source, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, unknown=unknown, **plan_options)
