@@ -542,3 +542,41 @@ def test_cli_index_chooses_the_message(tmp_path, capsys):
     assert code == 3  # the last map has a wall at x = 1..1.5
     code, _, err = run_cli(["info", bag, "--topic", "/map", "--index", "3"], capsys)
     assert code == 2 and "index 3 is outside the 3 messages of /map (valid: -3..2)" in err and err.count("\n") == 1
+
+
+def test_bad_options_fail_before_the_bag_is_read(tmp_path):
+    missing = tmp_path / "absent.mcap"
+    with pytest.raises(gridnav.UnknownOptionError, match="unknown policy 'maybe'"):
+        load_bag_map(missing, unknown="maybe")
+    with pytest.raises(InvalidRequestError, match="free_thresh does not apply with costs=True"):
+        load_bag_map(missing, costs=True, free_thresh=0.2)
+    with pytest.raises(InvalidRequestError, match="occupied_thresh must be a number in"):
+        load_bag_map(missing, occupied_thresh=1.5)
+    with pytest.raises(MapFormatError, match="no such file or folder"):
+        load_bag_map(missing)
+    with pytest.raises(MapFormatError, match=r"options \['treshold'\] do not apply to bags"):
+        gridnav.load_map(missing, treshold=1)
+
+
+# Random maps, every value the message may hold, through a bag written by rosbags and back.
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=25)
+@given(st.integers(1, 7), st.integers(1, 7), st.data(), st.sampled_from(["mcap-file", "ros1-bag", "db3-file"]))
+def test_random_grids_read_as_the_flip_of_the_data(rows, cols, data, fmt):
+    import tempfile
+
+    values = np.array(data.draw(st.lists(st.integers(-1, 100), min_size=rows * cols, max_size=rows * cols)), dtype=np.int8)
+    with tempfile.TemporaryDirectory() as folder:
+        bag = record(Path(folder), fmt, [("/map", "nav_msgs/msg/OccupancyGrid",
+                                          lambda s: occupancy_message(s, values, cols, rows, 0.25, (3.0, -1.5)), 1)])
+        grid = load_bag_map(bag, unknown="free")
+        back = gridnav.io.rosbag.write_map_bag(grid, Path(folder) / "back.mcap", stamp_ns=1)
+        again = load_bag_map(back, unknown="free")
+    expected = values.reshape(rows, cols)[::-1]  # message row 0 is the bottom: grid row 0 is the message's last row
+    np.testing.assert_array_equal(grid.blocked, expected == 100)
+    np.testing.assert_array_equal(grid.unknown, expected == -1)
+    np.testing.assert_array_equal(again.blocked, grid.blocked)
+    np.testing.assert_array_equal(again.unknown, grid.unknown)
+    assert (grid.resolution, grid.origin) == (again.resolution, again.origin) == (0.25, (3.0, -1.5))

@@ -203,39 +203,53 @@ def _select_topic(reader: Any, path: str | Path, topic: str | None, types: tuple
     )
 
 
-def _messages(reader: Any, path: str | Path, topic: BagTopic) -> list[tuple[int, Any]]:
-    """(bag timestamp ns, raw connection message) pairs of ``topic``, in time order; deserialised lazily by the caller."""
-    connections = [c for c in reader.connections if c.topic == topic.topic and c.msgtype == topic.msgtype]
-    try:
-        return [(timestamp, (connection, raw)) for connection, timestamp, raw in reader.messages(connections=connections)]
-    except Exception as err:
-        raise MapFormatError(f"cannot read the messages of {topic.topic} ({_reason(err)}); is the bag complete?", path=path) from None
-
-
-def _pick(messages: list, path: str | Path, topic: BagTopic, index: int | None, time_ns: int | None) -> tuple[int, int]:
-    """(position, timestamp) of the chosen message."""
+def _chosen_message(reader: Any, path: str | Path, topic: BagTopic, index: int | None = None,
+                    time_ns: int | None = None) -> tuple[int, Any, Any]:
+    """(position, connection, raw bytes) of one message of ``topic``: at ``index`` (default -1, the last) or the
+    last one received at or before ``time_ns``. Messages are streamed, so a long recording is never held in memory."""
     if index is not None and time_ns is not None:
         raise InvalidRequestError("give index or time_ns, not both")
-    if not messages:
-        raise MapFormatError(f"topic {topic.topic} has no messages", path=path)
-    if time_ns is not None:
-        if isinstance(time_ns, bool) or not isinstance(time_ns, (int, np.integer)):
-            raise InvalidRequestError(f"time_ns must be an integer of nanoseconds, got {time_ns!r}")
-        before = [i for i, (t, _) in enumerate(messages) if t <= time_ns]
-        if not before:
-            raise MapFormatError(
-                f"topic {topic.topic} has no message at or before time_ns={time_ns}; its first is at {messages[0][0]}", path=path
-            )
-        return before[-1], messages[before[-1]][0]
-    if index is None:
-        index = -1
-    if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+    if time_ns is not None and (isinstance(time_ns, bool) or not isinstance(time_ns, (int, np.integer))):
+        raise InvalidRequestError(f"time_ns must be an integer of nanoseconds, got {time_ns!r}")
+    if index is not None and (isinstance(index, bool) or not isinstance(index, (int, np.integer))):
         raise InvalidRequestError(f"index must be an integer (0 first, -1 last), got {index!r}")
-    n = len(messages)
-    if not -n <= index < n:
-        raise InvalidRequestError(f"index {index} is outside the {n} messages of {topic.topic} (valid: {-n}..{n - 1})")
-    position = index % n
-    return position, messages[position][0]
+    n = topic.count
+    if n == 0:
+        raise MapFormatError(f"topic {topic.topic} has no messages", path=path)
+    position = None
+    if time_ns is None:
+        index = -1 if index is None else int(index)
+        if not -n <= index < n:
+            raise InvalidRequestError(f"index {index} is outside the {n} messages of {topic.topic} (valid: {-n}..{n - 1})")
+        position = index % n
+    connections = [c for c in reader.connections if c.topic == topic.topic and c.msgtype == topic.msgtype]
+    found, first_time, i = None, None, -1
+    try:
+        for i, (connection, timestamp, raw) in enumerate(reader.messages(connections=connections)):
+            if first_time is None:
+                first_time = timestamp
+            if position is not None and i == position:
+                return i, connection, raw
+            if time_ns is not None:
+                if timestamp > time_ns:
+                    break
+                found = (i, connection, raw)
+    except Exception as err:  # a damaged bag fails here, not at open, for some storages
+        raise MapFormatError(f"cannot read the messages of {topic.topic} ({_reason(err)}); is the bag complete?", path=path) from None
+    if found is not None:
+        return found
+    if time_ns is not None:
+        raise MapFormatError(
+            f"topic {topic.topic} has no message at or before time_ns={time_ns}; its first is at {first_time}", path=path
+        )
+    raise MapFormatError(f"topic {topic.topic} holds {i + 1} messages, not the {n} its index lists; is the bag complete?", path=path)
+
+
+def _decode(reader: Any, path: str | Path, topic: BagTopic, position: int, connection: Any, raw: Any) -> Any:
+    try:
+        return reader.deserialize(raw, connection.msgtype)
+    except Exception as err:
+        raise MapFormatError(f"cannot decode message {position} of {topic.topic} ({_reason(err)})", path=path) from None
 
 
 def load_bag_map(
@@ -260,6 +274,7 @@ def load_bag_map(
     whose data does not fill width x height) are :class:`gridnav.MapFormatError`
     naming the bag and, for a topic, the topics it has.
     """
+    _read_rules(unknown, occupied_thresh, free_thresh, costs, cost_weight)  # bad options fail before the bag is read
     message, where = _load_message(path, topic, index, time_ns)
     return occupancy_grid_to_grid(message, unknown=unknown, occupied_thresh=occupied_thresh, free_thresh=free_thresh,
                                   costs=costs, cost_weight=cost_weight, source=where)
@@ -279,13 +294,8 @@ def load_bag_values(path: str | Path, *, topic: str | None = None, index: int | 
 def _load_message(path: str | Path, topic: str | None, index: int | None, time_ns: int | None) -> tuple[Any, str]:
     with _open_bag(path) as reader:
         chosen = _select_topic(reader, path, topic)
-        messages = _messages(reader, path, chosen)
-        position, _ = _pick(messages, path, chosen, index, time_ns)
-        connection, raw = messages[position][1]
-        try:
-            message = reader.deserialize(raw, connection.msgtype)
-        except Exception as err:
-            raise MapFormatError(f"cannot decode message {position} of {chosen.topic} ({_reason(err)})", path=path) from None
+        position, connection, raw = _chosen_message(reader, path, chosen, index, time_ns)
+        message = _decode(reader, path, chosen, position, connection, raw)
     where = f"{path} {chosen.topic}[{position}]"
     if chosen.msgtype == COSTMAP:
         message = _costmap_as_grid_message(message, where)
@@ -326,6 +336,20 @@ def _costmap_as_grid_message(message: Any, where: str) -> _GridMessage:
         data = data.astype(np.int64) & 0xFF
     info = _Info(int(meta.size_x), int(meta.size_y), float(meta.resolution), meta.origin)
     return _GridMessage(info, costmap_to_occupancy(data))
+
+
+def _read_rules(unknown: str, occupied_thresh: float | None, free_thresh: float | None, costs: bool,
+                cost_weight: float) -> tuple[int | None, int | None]:
+    """Check the reading options; the (occupied, free) value thresholds, None for the default rule."""
+    if unknown not in UNKNOWN_POLICIES:
+        from ..errors import UnknownOptionError
+
+        raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
+    if not isinstance(costs, bool):
+        raise InvalidRequestError(f"costs must be True or False, got {costs!r}")
+    if isinstance(cost_weight, bool) or not isinstance(cost_weight, (int, float)) or not (math.isfinite(cost_weight) and cost_weight >= 0):
+        raise InvalidRequestError(f"cost_weight must be a finite number >= 0, got {cost_weight!r}")
+    return _check_thresholds(occupied_thresh, free_thresh, costs)
 
 
 def _check_thresholds(occupied: float | None, free: float | None, costs: bool) -> tuple[int | None, int | None]:
@@ -436,15 +460,7 @@ def occupancy_grid_to_grid(
     ((1, 0), (-1.0, 2.0))
     """
     where = source or "<message>"
-    if unknown not in UNKNOWN_POLICIES:
-        from ..errors import UnknownOptionError
-
-        raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
-    if not isinstance(costs, bool):
-        raise InvalidRequestError(f"costs must be True or False, got {costs!r}")
-    if isinstance(cost_weight, bool) or not isinstance(cost_weight, (int, float)) or not (math.isfinite(cost_weight) and cost_weight >= 0):
-        raise InvalidRequestError(f"cost_weight must be a finite number >= 0, got {cost_weight!r}")
-    occupied_value, free_value = _check_thresholds(occupied_thresh, free_thresh, costs)
+    occupied_value, free_value = _read_rules(unknown, occupied_thresh, free_thresh, costs, cost_weight)
     values, resolution, (ox, oy) = _checked_values(message, where)
     unknown_mask = values == OCC_UNKNOWN
     cost = None
@@ -468,23 +484,17 @@ def describe_bag(path: str | Path) -> list[dict[str, Any]]:
     with _open_bag(path) as reader:
         for t in _topics(reader):
             record: dict[str, Any] = {"topic": t.topic, "type": t.msgtype, "messages": t.count}
-            if t.is_grid:
-                messages = _messages(reader, path, t)
-                if messages:
-                    connection, raw = messages[-1][1]
-                    try:
-                        message = reader.deserialize(raw, connection.msgtype)
-                    except Exception as err:
-                        raise MapFormatError(f"cannot decode the last message of {t.topic} ({_reason(err)})", path=path) from None
-                    if t.msgtype == COSTMAP:
-                        meta = message.metadata
-                        width, height, resolution, origin = meta.size_x, meta.size_y, meta.resolution, meta.origin
-                    else:
-                        info = message.info
-                        width, height, resolution, origin = info.width, info.height, info.resolution, info.origin
-                    record.update({"width": int(width), "height": int(height),
-                                   "resolution": float(str(np.float32(resolution))),
-                                   "origin": [float(origin.position.x), float(origin.position.y)]})
+            if t.is_grid and t.count:
+                message = _decode(reader, path, t, *_chosen_message(reader, path, t))
+                if t.msgtype == COSTMAP:
+                    meta = message.metadata
+                    width, height, resolution, origin = meta.size_x, meta.size_y, meta.resolution, meta.origin
+                else:
+                    info = message.info
+                    width, height, resolution, origin = info.width, info.height, info.resolution, info.origin
+                record.update({"width": int(width), "height": int(height),
+                               "resolution": float(str(np.float32(resolution))),
+                               "origin": [float(origin.position.x), float(origin.position.y)]})
             records.append(record)
     return records
 
@@ -497,11 +507,9 @@ def read_bag_paths(path: str | Path, *, topic: str | None = None) -> dict[str, t
             topics = [_select_topic(reader, path, topic, (PATH,))]
         found = {}
         for t in topics:
-            messages = _messages(reader, path, t)
-            if not messages:
+            if not t.count:
                 continue
-            connection, raw = messages[-1][1]
-            message = reader.deserialize(raw, connection.msgtype)
+            message = _decode(reader, path, t, *_chosen_message(reader, path, t))
             xy = np.array([[p.pose.position.x, p.pose.position.y] for p in message.poses], dtype=float).reshape(-1, 2)
             found[t.topic] = (message.header.frame_id, xy)
         return found
