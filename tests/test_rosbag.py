@@ -580,3 +580,13 @@ def test_random_grids_read_as_the_flip_of_the_data(rows, cols, data, fmt):
     np.testing.assert_array_equal(again.blocked, grid.blocked)
     np.testing.assert_array_equal(again.unknown, grid.unknown)
     assert (grid.resolution, grid.origin) == (again.resolution, again.origin) == (0.25, (3.0, -1.5))
+
+
+def test_a_plan_without_a_path_writes_an_empty_path(tmp_path):
+    blocked = np.zeros((3, 5), dtype=bool)
+    blocked[:, 2] = True
+    route = gridnav.WorldPlanner(gridnav.Grid(blocked, resolution=1.0), robot_radius_m=0).plan((0.5, 0.5), (4.5, 0.5))
+    assert route.status.value == "NO_PATH"
+    topics = _read_all(route.to_bag(tmp_path / "none.bag", stamp_ns=1))
+    assert topics["/plan"][2].poses == [] and topics["/plan"][2].header.frame_id == "map"
+    assert topics["/map"][2].data.reshape(3, 5)[::-1].tolist() == np.where(blocked, 100, 0).tolist()
