@@ -22,11 +22,10 @@ def _section(text: str, title: str) -> str:
     return text[start : end if end != -1 else None]
 
 
-def test_readme_bag_example_output(ros_dir, tmp_path):
+def test_readme_bag_example_output(tmp_path):
     section = _section((ROOT / "README.md").read_text(), TITLE)
     code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     expected = re.search(r"```text\n(.*?)```", section, re.S).group(1)
-    (tmp_path / "turtlebot3_world").symlink_to(ros_dir / "turtlebot3_world")
     here = os.getcwd()
     buffer = io.StringIO()
     try:
@@ -36,7 +35,7 @@ def test_readme_bag_example_output(ros_dir, tmp_path):
     finally:
         os.chdir(here)
     assert buffer.getvalue() == expected
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.mcap", "run.mcap", "turtlebot3_world"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.mcap", "run.mcap"]
 
 
 def test_readme_bag_figure_is_committed():

@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.ndimage import label
 from scipy.spatial import cKDTree
 
 import gridnav
-from gridnav.robot import TIE_TOLERANCE, clearance_cells_squared, simplify_path
+from gridnav.robot import clearance_cells_squared, simplify_path
+from conftest import ros_map
 from mapserver_oracle import cell_centres, read_ros_map
 
 # ----------------------------------------------------------- world <-> cell
@@ -73,8 +75,8 @@ def test_world_coordinates_need_a_resolution():
         gridnav.inflate(grid, 0.2)
 
 
-def test_real_map_corners(ros_dir):
-    grid = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")  # origin (-10, -10), 0.05 m, 384 x 384
+def test_real_map_corners():
+    grid = gridnav.load_map(ros_map("turtlebot3_world/map.yaml"))  # origin (-10, -10), 0.05 m, 384 x 384
     assert grid.world_to_cell(-10.0, -10.0) == (383, 0)
     assert grid.cell_to_world(383, 0) == pytest.approx((-9.975, -9.975))
     assert grid.cell_to_world(0, 383) == pytest.approx((-10 + 383.5 * 0.05, -10 + 383.5 * 0.05))
@@ -83,9 +85,13 @@ def test_real_map_corners(ros_dir):
 
 
 # ---------------------------------------------------------------- inflation
+# docs/robot-maps.md: "closer than the radius" is dr**2 + dc**2 < (radius_m / resolution)**2 * (1 - 1e-9)
+DOCUMENTED_TIE_TOLERANCE = 1e-9
+
+
 def brute_force_inflation(blocked: np.ndarray, radius_m: float, res: float) -> np.ndarray:
     """Every cell with some blocked cell centre closer than the radius (the documented rule), pair by pair."""
-    limit = (radius_m / res) ** 2 * (1 - TIE_TOLERANCE)
+    limit = (radius_m / res) ** 2 * (1 - DOCUMENTED_TIE_TOLERANCE)
     out = blocked.copy()
     obstacles = np.argwhere(blocked)
     for r in range(blocked.shape[0]):
@@ -195,12 +201,12 @@ def _sample_segments(points: np.ndarray, step: float) -> np.ndarray:
 
 @pytest.mark.parametrize("name,radius", [("turtlebot3_world/map.yaml", 0.2), ("nav2_depot/depot.yaml", 0.3)])
 @pytest.mark.parametrize("simplify", [False, True])
-def test_inflated_plans_keep_the_radius_clear(ros_dir, name, radius, simplify):
-    oracle = read_ros_map(ros_dir / name)
+def test_inflated_plans_keep_the_radius_clear(name, radius, simplify):
+    oracle = read_ros_map(ros_map(name))
     res = float(oracle["resolution"])
     ox, oy = (float(v) for v in oracle["origin"][:2])
     obstacles = cKDTree(cell_centres(oracle["occupied"] | oracle["unknown"], res, ox, oy))
-    planner = gridnav.WorldPlanner(ros_dir / name, robot_radius_m=radius)
+    planner = gridnav.WorldPlanner(ros_map(name), robot_radius_m=radius)
     free_centres = cell_centres(~planner.grid.blocked, res, ox, oy)
     rng = np.random.default_rng(7)
     found = 0
@@ -260,18 +266,24 @@ def test_start_escape_refuses_a_start_on_a_wall_or_too_far():
     assert route.status is gridnav.PlanStatus.START_BLOCKED and "start_escape_m" in route.reason
 
 
+def reachable_from(blocked: np.ndarray, start) -> np.ndarray:
+    """The free cells joined to ``start`` by 4-connected free cells: with 8 neighbours and no corner
+    cutting (plan_world's defaults) a diagonal step needs both side cells free, so it adds no
+    reachable cell. scipy's labelling, not a planner."""
+    labels, _ = label(~blocked)  # the default structure: 4-connectivity
+    return labels == labels[start]
+
+
 def brute_force_goal(grid: gridnav.Grid, start, goal_xy, tolerance):
-    """The first free cell by (distance, row, col) within the tolerance that the planner can reach."""
+    """The first free cell by (distance, row, col) within the tolerance that is reachable from the start."""
+    reachable = reachable_from(grid.blocked, start)
     candidates = []
-    for r, c in np.argwhere(~grid.blocked):
+    for r, c in np.argwhere(reachable):
         x, y = grid.cell_to_world(int(r), int(c))
         d = math.hypot(x - goal_xy[0], y - goal_xy[1])
         if d <= tolerance:
             candidates.append((d, int(r), int(c)))
-    for _, r, c in sorted(candidates):
-        if gridnav.plan(grid, start, (r, c), backend="python"):
-            return (r, c)
-    return None
+    return min(candidates)[1:] if candidates else None
 
 
 @settings(max_examples=40)
@@ -284,7 +296,7 @@ def test_goal_tolerance_picks_the_nearest_reachable_free_cell(seed, tolerance, d
     goal_xy = tuple(rng.uniform(0.0, 0.9, size=2))
     route = gridnav.plan_world(grid, grid.cell_to_world(0, 0), goal_xy, robot_radius_m=0.0, goal_tolerance_m=tolerance)
     goal_cell = grid.world_to_cell(*goal_xy)
-    if gridnav.plan(grid, (0, 0), goal_cell):
+    if not blocked[goal_cell] and reachable_from(blocked, (0, 0))[goal_cell]:
         assert route and tuple(route.goal_cell) == goal_cell and not route.goal_adjusted
         return
     expected = brute_force_goal(grid, (0, 0), goal_xy, tolerance)

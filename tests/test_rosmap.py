@@ -15,9 +15,10 @@ from PIL import Image
 
 import gridnav
 from gridnav.io.rosmap import read_map_yaml
+from conftest import ros_map
 from mapserver_oracle import map_server_trinary, read_pgm_p5
 
-# Published in ../shared/data/ros/SOURCES.md (computed there from the images, not by gridnav).
+# Published in the maps' SOURCES.md (computed there from the images, not by gridnav).
 PUBLISHED_COUNTS = {
     "turtlebot3_world/map.yaml": (7939, 795, 138722),
     "nav2_depot/depot.yaml": (179481, 5947, 0),
@@ -25,8 +26,8 @@ PUBLISHED_COUNTS = {
 
 
 @pytest.mark.parametrize("name", sorted(PUBLISHED_COUNTS))
-def test_real_maps_match_an_independent_reading(ros_dir, name):
-    yaml_path = ros_dir / name
+def test_real_maps_match_an_independent_reading(name):
+    yaml_path = ros_map(name)
     doc = yaml.safe_load(yaml_path.read_text())
     pixels = read_pgm_p5(yaml_path.parent / doc["image"])
     free, occupied, unknown = map_server_trinary(pixels, doc)
@@ -44,13 +45,13 @@ def test_real_maps_match_an_independent_reading(ros_dir, name):
     np.testing.assert_array_equal(as_free.unknown, unknown)
 
 
-def test_depot_grey_205_is_free_and_turtlebot_grey_205_is_unknown(ros_dir):
-    depot = gridnav.load_map(ros_dir / "nav2_depot" / "depot.yaml")
-    pixels = read_pgm_p5(ros_dir / "nav2_depot" / "depot.pgm")
+def test_depot_grey_205_is_free_and_turtlebot_grey_205_is_unknown():
+    depot = gridnav.load_map(ros_map("nav2_depot/depot.yaml"))
+    pixels = read_pgm_p5(ros_map("nav2_depot/depot.pgm"))
     assert (pixels == 205).any()
     assert not depot.blocked[pixels == 205].any()
-    tb3 = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")
-    tb3_pixels = read_pgm_p5(ros_dir / "turtlebot3_world" / "map.pgm")
+    tb3 = gridnav.load_map(ros_map("turtlebot3_world/map.yaml"))
+    tb3_pixels = read_pgm_p5(ros_map("turtlebot3_world/map.pgm"))
     assert tb3.unknown[tb3_pixels == 205].all()
 
 
@@ -87,6 +88,41 @@ def test_trinary_thresholds_are_strict_and_negate_flips(tmp_path):
     negated = write_map(tmp_path, values, negate=1)
     # negate: occ = v/255: 89 -> 0.349 unknown, 206 -> 0.808 occupied, 0 -> free, 255 -> occupied
     assert occupancy(negated).tolist() == [[-1, -1, 100, 100, 0, 100]]
+
+
+def _yaml_with(folder: Path, lines: dict[str, str]) -> Path:
+    """A map yaml written line by line (so the test controls quoting), over one image of six greys."""
+    folder.mkdir(parents=True, exist_ok=True)
+    Image.fromarray(np.array([[89, 90, 205, 206, 0, 255]], dtype=np.uint8)).save(folder / "m.png")
+    keys = {"image": "m.png", "resolution": "0.05", "origin": "[0.0, 0.0, 0.0]", "negate": "0",
+            "occupied_thresh": "0.65", "free_thresh": "0.196", **lines}
+    path = folder / "m.yaml"
+    path.write_text("".join(f"{key}: {value}\n" for key, value in keys.items()))
+    return path
+
+
+def test_numbers_written_as_quoted_strings_are_read_as_numbers(tmp_path):
+    plain = gridnav.load_map(_yaml_with(tmp_path / "plain", {"origin": "[-1.5, 2, 0]", "frame": "map  # ignored"}))
+    quoted = gridnav.load_map(_yaml_with(tmp_path / "quoted", {
+        "resolution": '"0.05"', "origin": "['-1.5', \"2\", '0']", "occupied_thresh": "'0.65'",
+        "free_thresh": '"0.196"', "negate": '"0"'}))
+    assert (quoted.resolution, quoted.origin) == (plain.resolution, plain.origin) == (0.05, (-1.5, 2.0))
+    np.testing.assert_array_equal(quoted.blocked, plain.blocked)
+    np.testing.assert_array_equal(quoted.unknown, plain.unknown)
+    assert plain.unknown.tolist() == [[False, True, True, False, False, False]]  # the thresholds were read
+    # PyYAML reads an exponent without a dot (1e-3) as a string; yaml-cpp, and gridnav, as a number
+    assert gridnav.load_map(_yaml_with(tmp_path / "exponent", {"resolution": "1e-3"})).resolution == 0.001
+    bad = _yaml_with(tmp_path / "word", {"resolution": '"fine"'})
+    with pytest.raises(gridnav.MapFormatError, match="resolution"):
+        gridnav.load_map(bad)
+
+
+@pytest.mark.parametrize("written, negated", [("true", True), ("false", False), ("1", True), ("0", False),
+                                              ("'1'", True), ("'0'", False)])
+def test_negate_as_a_boolean_or_zero_one(tmp_path, written, negated):
+    values = occupancy(_yaml_with(tmp_path, {"negate": written}))
+    # as in test_trinary_thresholds_are_strict_and_negate_flips
+    assert values.tolist() == ([[-1, -1, 100, 100, 0, 100]] if negated else [[100, -1, -1, 0, 100, 0]])
 
 
 def test_scale_mode_interpolates_and_alpha_below_255_is_unknown(tmp_path):

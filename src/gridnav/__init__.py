@@ -11,7 +11,9 @@ from .errors import (
     GridnavError,
     InvalidGridError,
     InvalidRequestError,
+    InvalidTypeError,
     MapFormatError,
+    MapTooLargeError,
     OutOfBoundsError,
     UnknownOptionError,
     MissingDependencyError,
@@ -27,6 +29,7 @@ from .fields import descend, distance_field
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
+from . import examples
 
 __version__ = "0.1.0"
 
@@ -51,6 +54,8 @@ __all__ = [
     "UnknownOptionError",
     "OutOfBoundsError",
     "InvalidGridError",
+    "InvalidTypeError",
+    "MapTooLargeError",
     "MapFormatError",
     "MissingDependencyError",
     "GridnavWarning",
@@ -58,4 +63,5 @@ __all__ = [
     "plan_world",
     "WorldPlanner",
     "WorldPlan",
+    "examples",
 ]

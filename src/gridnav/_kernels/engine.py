@@ -31,6 +31,13 @@ neighbours, which keep no ``pos``), plus the open list: 32 bytes per heap row
 starts at 1024 rows and doubles when full), and, for traced queries only, 33
 bytes per trace event.
 
+Loading: the first :class:`KernelSearch` of a class built in a process loads
+its compiled kernel (from numba's on-disk cache, or by compiling it) with one
+search on a tiny map of its own, before the :class:`gridnav.Planner` that
+builds it answers any query. So a query's ``time_s`` is the search alone; the
+one-time load is reported as ``setup_s`` (:attr:`KernelSearch.setup_s`,
+:attr:`gridnav.Planner.setup_s`), and is 0 for every later planner.
+
 Time limits: compiled code cannot read the clock, so with ``time_limit_s`` the
 kernel runs in chunks of :data:`CHUNK_EXPANSIONS` expansions and the driver
 reads the clock between chunks (the kernel's state lives in its arrays, so a
@@ -47,6 +54,8 @@ most one chunk (well under a millisecond of work) after its deadline.
 
 from __future__ import annotations
 
+import threading
+import dataclasses
 import time
 
 import numpy as np
@@ -58,15 +67,17 @@ from ..neighborhoods import CORNER_RULES, neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
+from .._memory import check_fits
 from ..trace import SearchTrace
 from ._jit import njit
 from .layout import (
-    FOUND, I_EVENTS, I_EXPANDED, I_GEN, I_GOAL, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_START,
-    I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, N_INTS, N_OFFSETS, NO_PATH, O_DC, O_DR, O_FLAT, PAUSED,
+    F_H_SCALE, F_WEIGHT, FOUND, I_EVENTS, I_EXPANDED, I_GEN, I_GOAL, I_HAS_COST, I_HEURISTIC, I_MAX_EXPANSIONS, I_NEIGHBORS, I_START,
+    I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED, N_FLOATS, N_INTS, N_OFFSETS, NO_PATH, O_DC, O_DR, O_FLAT, PAUSED,
 )
 
 __all__ = [
     "KernelSearch", "PaddedMap", "Workspace", "QueryEnds", "NO_ENDS", "CHUNK_EXPANSIONS", "MAX_GENERATION",
+    "INT32_CELLS",
     "legal_move_map", "flat_offsets", "workspace_bytes_per_cell", "trace_path",
 ]
 
@@ -74,11 +85,16 @@ __all__ = [
 CHUNK_EXPANSIONS = 4096
 # Largest generation before the stamps are cleared (2 * gen + 1 must fit an int32).
 MAX_GENERATION = 2**30 - 1
+# Most padded cells whose indices are kept as int32; larger maps use int64 (8 more bytes per cell).
+INT32_CELLS = 2**31 - 1
 # Trace events allocated when a traced query starts; the buffers double when full.
 INITIAL_EVENTS = 4096
 _NO_BUDGET = 2**62
 
 _STATUS = {FOUND: PlanStatus.FOUND, NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}
+
+# Kernel classes whose compiled code is loaded in this process (see KernelSearch.setup_s).
+_LOADED: set[type] = set()
 
 
 def workspace_bytes_per_cell(has_cost: bool, bfs: bool, neighborhood: int = 8) -> int:
@@ -209,11 +225,11 @@ NO_ENDS = QueryEnds(np.empty(0, dtype=np.int64), np.empty((0, 2), dtype=np.int64
 class Workspace:
     """The mutable, per-query part: stamps, g, parents, the kernel's own arrays, trace buffers."""
 
-    def __init__(self, cells: int, arrays: dict[str, np.ndarray]):
+    def __init__(self, cells: int, arrays: dict[str, np.ndarray], index_dtype=np.int32):
         # np.zeros maps zeroed pages lazily; np.empty is never read where the stamp is stale.
         self.stamp = np.zeros(cells, dtype=np.int32)
         self.g = np.empty(cells, dtype=np.float64)
-        self.parent = np.empty(cells, dtype=np.int32)
+        self.parent = np.empty(cells, dtype=index_dtype)
         self.arrays = arrays
         self.generation = 0
         self.drop_events()
@@ -255,6 +271,28 @@ class Workspace:
         return int(sum(a.nbytes for a in arrays))
 
 
+def _dispatchers(cls: type) -> list:
+    """The numba functions defined in the module of ``cls`` and in this one (none with NUMBA_DISABLE_JIT).
+
+    Those are the functions a kernel class calls from Python. Helpers declared
+    ``inline="always"`` are left out: they are compiled into their callers, and
+    their own dispatchers stay empty when the callers load from numba's cache.
+    """
+    import sys
+
+    found = []
+    for name in {cls.__module__, __name__}:
+        for value in vars(sys.modules[name]).values():
+            if (hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name
+                    and getattr(value, "targetoptions", {}).get("inline") != "always"):
+                found.append(value)
+    return found
+
+
+def _cache_misses(dispatchers: list) -> int:
+    return sum(sum(d.stats.cache_misses.values()) for d in dispatchers)
+
+
 class KernelSearch:
     """Drives one compiled search for one grid and options (see the module docstring).
 
@@ -262,29 +300,94 @@ class KernelSearch:
     ``_configure(template)`` (their ``ints`` slots) and ``_step(ws, ints,
     budget)``, which calls the kernel (growing buffers it reports full) and
     returns ``FOUND``, ``NO_PATH``, ``LIMIT_REACHED`` or ``PAUSED``.
+
+    ``setup_s`` is the time this instance spent loading the class's compiled
+    code (numba's cache or a compilation): non-zero only for the first instance
+    of the class in a process, 0.0 for every later one.
     """
+
+    #: The map and query of the loading search: the smallest problem that runs the whole kernel
+    #: (a free 2x3 map, corner to corner, so the path has a diagonal step with 8 neighbours).
+    WARM_UP_SHAPE = (2, 3)
 
     def __init__(self, grid: Grid, options: PlanOptions):
         self.grid = grid
         self.options = options
+        rows, cols = grid.shape
+        cells = (rows + 2) * (cols + 2)
+        # Cell indices (parents, queues, heap positions) are int32 up to 2**31 - 1 padded cells, else int64.
+        self.index_dtype = np.dtype(np.int32) if cells <= INT32_CELLS else np.dtype(np.int64)
+        per_cell = workspace_bytes_per_cell(grid.cost is not None, bfs=True) + 3  # + legal_move_map's temporaries
+        if self.index_dtype.itemsize == 8:
+            per_cell += 8
+        check_fits(f"a planner's workspace for the {rows}x{cols} grid ({per_cell} bytes per cell)", cells * per_cell,
+                   "plan on a part of the map, or a coarser one")
         self.map = m = PaddedMap(grid, options.neighborhood, options.corner_cutting)
         template = np.zeros(N_INTS, dtype=np.int64)
         template[I_WIDTH] = m.width
         template[I_NEIGHBORS] = options.neighborhood
         template[I_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
-        template[I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
+        # A limit beyond any search's reach is no limit: clamped, so every whole number fits the int64 slot.
+        template[I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else min(options.max_expansions, _NO_BUDGET)
         template[I_HAS_COST] = 0 if grid.cost is None else 1
+        self.floats = np.zeros(N_FLOATS, dtype=np.float64)
+        self.floats[F_WEIGHT] = options.weight
+        self.floats[F_H_SCALE] = grid.min_cost
         self._configure(template)
         self.template = template
-        self.floats = np.array([options.weight, grid.min_cost], dtype=np.float64)
-        self.workspace = self.new_workspace()
-        # Workspaces not in use. A query takes one (or makes one) and puts it back, so threads
-        # sharing a Planner never share a workspace; list.pop and list.append are atomic.
-        self._idle: list[Workspace] = [self.workspace]
+        # A query takes an idle workspace (or makes one) and puts it back, so threads sharing a
+        # Planner never share a workspace; the map's arrays are only read.
+        self._lock = threading.Lock()
+        self._workspaces: list[Workspace] = []  # every workspace made: the most queries run at once
+        self._idle: list[Workspace] = []
+        self.workspace = self._take()  # the first, made up front
+        self._give_back(self.workspace)
+        self.setup_compiled = False
+        self.setup_s = 0.0
+        if type(self) not in _LOADED:
+            if all(d.signatures for d in _dispatchers(type(self))):
+                _LOADED.add(type(self))  # its kernels are in memory already (another class called them)
+            else:
+                self.setup_s = self._load()
+
+    def _load(self) -> float:
+        """Run one search on a tiny map so numba loads (or compiles) every kernel this class calls; its seconds.
+
+        Sets ``setup_compiled``: whether numba compiled a kernel (a fresh install
+        or a stale cache) rather than loading every one from its cache.
+        """
+        dispatchers = _dispatchers(type(self))
+        misses = _cache_misses(dispatchers)
+        began = time.perf_counter()
+        _LOADED.add(type(self))  # first, so the tiny instance below does not load again
+        try:
+            rows, cols = self.WARM_UP_SHAPE
+            unlimited = dataclasses.replace(self.options, max_expansions=None, time_limit_s=None)  # a full search
+            tiny = type(self)(Grid(np.zeros((rows, cols), dtype=bool)), unlimited)
+            tiny.search((0, 0), (rows - 1, cols - 1))
+        except BaseException:
+            _LOADED.discard(type(self))
+            raise
+        seconds = time.perf_counter() - began
+        self.setup_compiled = _cache_misses(dispatchers) > misses
+        return seconds
 
     def new_workspace(self) -> Workspace:
         """A fresh workspace for this map (one per concurrent query)."""
-        return Workspace(self.map.cells, self._new_arrays(self.map.cells))
+        return Workspace(self.map.cells, self._new_arrays(self.map.cells), self.index_dtype)
+
+    def _take(self) -> Workspace:
+        """An idle workspace, or a new one when every workspace is in use by another thread."""
+        with self._lock:
+            if self._idle:
+                return self._idle.pop()
+            ws = self.new_workspace()
+            self._workspaces.append(ws)
+            return ws
+
+    def _give_back(self, ws: Workspace) -> None:
+        with self._lock:
+            self._idle.append(ws)
 
     # --- hooks -------------------------------------------------------------------
     def _configure(self, template: np.ndarray) -> None:
@@ -299,10 +402,21 @@ class KernelSearch:
     # --- the query -----------------------------------------------------------------
     @property
     def workspace_bytes(self) -> int:
-        """Bytes held now: the map's arrays plus the workspace (the heap as it has grown so far)."""
+        """Bytes held now: the map's arrays plus every workspace (heaps as they have grown so far).
+
+        One workspace unless queries ran at the same time from several threads:
+        then one per query that ran at once.
+        """
         m = self.map
         own = m.moves.nbytes + (m.cost.nbytes if self.grid.cost is not None else 0)
-        return int(own + self.workspace.nbytes)
+        with self._lock:
+            held = sum(ws.nbytes for ws in self._workspaces)
+        return int(own + held)
+
+    @property
+    def workspace_count(self) -> int:
+        """Workspaces made so far: the most queries that ran at the same time."""
+        return len(self._workspaces)
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
         """Search between free, in-bounds ``(row, col)`` cells; safe to call from several threads."""
@@ -310,14 +424,11 @@ class KernelSearch:
 
     def search_many(self, starts: tuple[Cell, ...], goals: tuple[Cell, ...], trace: bool = False) -> Outcome:
         """Search from any of ``starts`` to the cheapest of ``goals`` (free, in-bounds, distinct cells)."""
-        try:
-            ws = self._idle.pop()
-        except IndexError:
-            ws = self.new_workspace()
+        ws = self._take()
         try:
             return self._search(ws, starts, goals, trace)
         finally:
-            self._idle.append(ws)
+            self._give_back(ws)
 
     def _ends(self, ws: Workspace, ints: np.ndarray, starts: tuple[Cell, ...], goals: tuple[Cell, ...]) -> None:
         """Write the query's starts and goals into ``ints`` and ``ws.ends`` (see :class:`QueryEnds`)."""
@@ -385,8 +496,10 @@ class KernelSearch:
 
     def _events(self, ws: Workspace, n: int) -> SearchTrace:
         m = self.map
+        # Copies: the buffers belong to the workspace, which the next query reuses.
         trace = SearchTrace.from_events(
-            self.grid.shape, ws.ev_kind[:n], m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]), ws.ev_value[:n],
+            self.grid.shape, ws.ev_kind[:n].copy(), m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]),
+            ws.ev_value[:n].copy(),
         )
         if len(ws.ev_kind) > 16 * 4096:
             ws.drop_events()

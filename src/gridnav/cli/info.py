@@ -1,4 +1,4 @@
-"""``gridnav info``: what a map file holds."""
+"""``gridnav info``: what a map file holds, or which engines run here and what loading them costs."""
 
 from __future__ import annotations
 
@@ -9,92 +9,175 @@ from typing import Any
 import click
 
 from . import EXIT_OK, cli
+from ._params import MAP, check_suffix, load_grid, map_inputs, map_options, reserve_outputs
 
 
 @cli.command("info")
-@click.argument("map_path", metavar="MAP", type=click.Path(path_type=Path))
+@click.argument("map_path", metavar="MAP", type=MAP, required=False)
 @click.option("--json", "as_json", is_flag=True, help="Print the facts as one JSON object.")
-@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
-              help="How unknown cells of a ROS map or image count [default: blocked].")
+@map_options
 @click.option("--topic", default=None, help="A ROS bag's map topic: show that map (its last message).")
-@click.option("--index", type=int, default=None, help="With a ROS bag: the map message at this position of the topic (0 first, -1 last).")
+@click.option("--index", type=int, default=None,
+              help="With a ROS bag: the map message at this position of the topic (0 first, -1 last).")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="A ROS bag: draw its map (/map or --topic), /search grid and paths to FILE.png.")
-def info_command(map_path: Path, as_json: bool, unknown: str | None, topic: str | None, index: int | None,
-                 plot: Path | None) -> int:
+              help="A ROS bag: draw its map (/map or --topic), /search grid and paths to FILE (.png, .svg, .pdf, .jpg).")
+@click.option("--engine", is_flag=True,
+              help="Instead of a map: the engines available here and the one-time cost of loading each kernel.")
+def info_command(map_path: Path | None, as_json: bool, unknown: str | None, resolution: float | None,
+                 origin: tuple | None, topic: str | None, index: int | None, plot: Path | None, engine: bool) -> int:
     """Show a map's size, resolution, origin and free/occupied/unknown cell counts.
 
-    For a ROS bag (.mcap, .db3, .bag or a rosbag2 folder) without --topic: list
-    its topics, with the size, resolution and origin of each map topic.
+    MAP is a map file or example:NAME ('gridnav examples' lists them). For a
+    ROS bag (.mcap, .db3, .bag or a rosbag2 folder) without --topic: list its
+    topics, with the size, resolution and origin of each map topic. With
+    --engine (and no MAP): the engines, numba's version and cache folder, and
+    how long each compiled kernel takes to load in a fresh process.
     """
-    from ..io import load_map
-    from ..io.rosbag import is_bag
+    bag_options = {name: value for name, value in (("topic", topic), ("index", index)) if value is not None}
+    files: dict[str, Any] = {}
+    if engine:
+        if map_path is not None:
+            raise click.UsageError("--engine describes the engines, not a map; give either MAP or --engine")
+        if plot is not None or bag_options:
+            raise click.UsageError("--plot, --topic and --index describe a ROS bag, not the engines")
+        facts = _engine_facts()
+    elif map_path is None:
+        raise click.UsageError("Missing argument 'MAP' (or --engine)")
+    else:
+        from ..io.rosbag import is_bag
 
+        if plot is not None:
+            if not is_bag(map_path):
+                raise click.BadParameter("draws a ROS bag (.mcap, .db3, .bag or a rosbag2 folder)", param_hint="--plot")
+            from ..viz import FIGURE_FORMATS
+
+            files = reserve_outputs({"--plot": plot}, map_inputs(map_path))
+            check_suffix(plot, tuple(FIGURE_FORMATS), "--plot")
+        if is_bag(map_path) and not bag_options:
+            if resolution is not None or origin is not None:
+                raise click.UsageError("a bag's maps set their own resolution and origin; do not give --resolution "
+                                       "or --origin for it")
+            facts = _bag_facts(map_path)
+        else:
+            facts = _map_facts(map_path, unknown, resolution, origin, bag_options)
+    if "topics" in facts:
+        _echo_bag(facts, as_json)
+    else:
+        _echo_facts(facts, as_json)
     if plot is not None:
-        from ._params import check_writable
+        from ..viz import plot_bag, save_figure
 
-        if not is_bag(map_path):
-            raise click.BadParameter("draws a ROS bag (.mcap, .db3, .bag or a rosbag2 folder)", param_hint="--plot")
-        check_writable(plot, "--plot")
-    if is_bag(map_path) and topic is None and index is None:
-        return _bag_info(map_path, as_json, plot)
-    options = {} if unknown is None else {"unknown": unknown}
-    if topic is not None:
-        options["topic"] = topic
-    if index is not None:
-        options["index"] = index
-    grid = load_map(map_path, **options)
-    facts: dict[str, Any] = {
-        "path": str(map_path),
-        "rows": grid.rows,
-        "cols": grid.cols,
-        "free": grid.free_count,
-        "blocked": int(grid.blocked.sum()),
-        "unknown": None if grid.unknown is None else int(grid.unknown.sum()),
-        "resolution": grid.resolution,
-        "origin": None if grid.origin is None else list(grid.origin),
-    }
-    if topic is not None:
-        facts["topic"] = topic
-    if index is not None:
-        facts["index"] = index
-    if grid.unknown is not None:  # maps that know unknown cells: blocked = occupied (+ unknown when planned blocked)
+        save_figure(plot_bag(map_path, topic=topic), files["--plot"])
+    return EXIT_OK
+
+
+def _echo_facts(facts: dict[str, Any], as_json: bool) -> None:
+    if as_json:
+        click.echo(json.dumps(facts))
+        return
+    for key, value in facts.items():
+        if value is None:
+            continue
+        if isinstance(value, dict):
+            for name, line in value.items():
+                click.echo(f"{key + ' ' + name:<19} {line}")
+            continue
+        if key == "unknown_plans_as":
+            continue
+        if key == "unknown" and "unknown_plans_as" in facts:
+            value = f"{value} (planned as {facts['unknown_plans_as']})"
+        if key == "blocked" and facts.get("unknown_plans_as") == "blocked":
+            value = f"{value} (as planned: occupied + unknown)"
+        elif key == "blocked" and "occupied" in facts:
+            value = f"{value} (as planned: occupied; unknown cells plan as free)"
+        click.echo(f"{key:<11} {value}")
+
+
+def _bag_facts(path: Path) -> dict[str, Any]:
+    from ..io.rosbag import describe_bag
+
+    return {"path": str(path), "topics": describe_bag(path)}
+
+
+def _echo_bag(facts: dict[str, Any], as_json: bool) -> None:
+    if as_json:
+        click.echo(json.dumps(facts))
+        return
+    topics = facts["topics"]
+    click.echo(f"{'path':<11} {facts['path']}")
+    width = max([len(t["topic"]) for t in topics] + [5])
+    for t in topics:
+        line = f"{'topic':<11} {t['topic']:<{width}}  {t['type']}  {t['messages']} message{'s' if t['messages'] != 1 else ''}"
+        if "width" in t:
+            line += (f"  {t['width']}x{t['height']} cells  {t['resolution']:g} m/cell"
+                     f"  origin {t['origin'][0]:g},{t['origin'][1]:g}")
+        click.echo(line)
+
+
+def _map_facts(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None,
+               bag_options: dict[str, Any]) -> dict[str, Any]:
+    grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
+    facts: dict[str, Any] = {"path": str(map_path), "rows": grid.rows, "cols": grid.cols, "free": grid.free_count}
+    if grid.unknown is not None:
+        # A map that knows unknown cells: occupied and unknown apart, and how the unknown ones plan.
         facts["occupied"] = int((grid.blocked & ~grid.unknown).sum())
+        facts["unknown"] = int(grid.unknown.sum())
+        facts["unknown_plans_as"] = unknown or "blocked"
+    else:
+        facts["unknown"] = None
+    facts["blocked"] = int(grid.blocked.sum())
+    facts["resolution"] = grid.resolution
+    facts["origin"] = None if grid.origin is None else list(grid.origin)
     if grid.resolution is not None:
         facts["width_m"] = round(grid.cols * grid.resolution, 9)
         facts["height_m"] = round(grid.rows * grid.resolution, 9)
-    if as_json:
-        click.echo(json.dumps(facts))
-    else:
-        for key, value in facts.items():
-            if value is not None:
-                click.echo(f"{key:<11} {value}")
-    if plot is not None:
-        _plot_bag(map_path, topic, plot)
-    return EXIT_OK
+    facts.update(bag_options)  # which message of a bag: topic, index
+    return facts
 
 
-def _bag_info(path: Path, as_json: bool, plot: Path | None) -> int:
-    from ..io.rosbag import describe_bag
+def _engine_facts() -> dict[str, Any]:
+    import numpy as np
 
-    topics = describe_bag(path)
-    if as_json:
-        click.echo(json.dumps({"path": str(path), "topics": topics}))
-    else:
-        click.echo(f"{'path':<11} {path}")
-        width = max([len(t["topic"]) for t in topics] + [5])
-        for t in topics:
-            line = f"{'topic':<11} {t['topic']:<{width}}  {t['type']}  {t['messages']} message{'s' if t['messages'] != 1 else ''}"
-            if "width" in t:
-                line += (f"  {t['width']}x{t['height']} cells  {t['resolution']:g} m/cell"
-                         f"  origin {t['origin'][0]:g},{t['origin'][1]:g}")
-            click.echo(line)
-    if plot is not None:
-        _plot_bag(path, None, plot)
-    return EXIT_OK
+    from ..backends import available_backends, numba_available
+    from ..grid import Grid
+    from ..planner import Planner
+    from ..registry import ALGORITHMS
 
+    import sys
+    import time
 
-def _plot_bag(path: Path, topic: str | None, plot: Path) -> None:
-    from ..viz import plot_bag, save_figure
+    began = time.perf_counter()
+    fresh = "numba" not in sys.modules
+    facts: dict[str, Any] = {"backends": ", ".join(available_backends())}
+    if not numba_available():
+        facts["numba"] = "not importable: every algorithm runs on the python reference engine"
+        return facts
+    import numba
 
-    save_figure(plot_bag(path, topic=topic), plot)
+    imported = f", imported in {(time.perf_counter() - began) * 1e3:.1f} ms" if fresh else ""
+    disabled = " (NUMBA_DISABLE_JIT is set: the kernels run as Python)" if numba.config.DISABLE_JIT else ""
+    facts["numba"] = f"{numba.__version__}{imported}{disabled}"
+    from ..errors import InvalidRequestError
+
+    tiny = Grid(np.zeros((1, 1), dtype=bool))
+    load: dict[str, str] = {}
+    folders: set[str] = set()
+    for name, spec in ALGORITHMS.items():
+        if spec.kernel is None:
+            load[name] = "no compiled kernel (runs on the python reference engine)"
+            continue
+        try:
+            planner = Planner(tiny, algorithm=name, backend="numba")
+        except InvalidRequestError as err:
+            load[name] = f"not loaded: {err}"
+            continue
+        if planner.setup_s:
+            load[name] = f"{planner.setup_s * 1e3:.1f} ms ({planner.setup_detail})"
+        else:
+            load[name] = "0.0 ms (its kernel was already loaded for an algorithm above)"
+        from .._kernels.engine import _dispatchers
+
+        folders.update(str(Path(d.stats.cache_path)) for d in _dispatchers(type(planner._impl)) if d.stats.cache_path)
+    facts["load"] = load
+    facts["cache"] = ", ".join(sorted(folders)) or None
+    return facts

@@ -74,6 +74,7 @@ from .image import UNKNOWN_POLICIES, blocked_with_unknown
 from .rosmap import MAX_YAW_RAD, OCC_FREE, OCC_OCCUPIED, OCC_UNKNOWN
 
 if TYPE_CHECKING:
+    from .atomic import Output
     from ..robot import WorldPlan
 
 __all__ = [
@@ -142,6 +143,13 @@ def _open_bag(path: str | Path):
         raise MapFormatError("no such file or folder; check the path", path=path)
     if p.is_dir() and not (p / "metadata.yaml").is_file():
         raise MapFormatError("is a folder without metadata.yaml; give a rosbag2 folder, or a .mcap, .db3 or .bag file", path=path)
+    if not p.is_dir():
+        from .files import FileProblem, _refuse
+
+        try:
+            _refuse(os.stat(p).st_mode)  # a FIFO or a device would hang or never end
+        except FileProblem as problem:
+            raise MapFormatError(problem.reason, path=path) from None
     reader = None
     try:
         reader = rosbags.highlevel.AnyReader([p], default_typestore=get_typestore(Stores.LATEST))
@@ -566,7 +574,9 @@ def write_plan_bag(
     writes the grid the plan was made on (obstacles grown by the robot's radius)
     as the map. ``search`` needs a plan made with ``trace=True``. ``stamp_ns``
     (nanoseconds since the epoch; default now) stamps every message. An
-    existing file at ``path`` is replaced. Returns the path.
+    existing file at ``path`` is replaced, by the rules of
+    :class:`gridnav.io.atomic.Output` (``path`` may be one, reserved before the
+    plan was made). Returns the path.
     """
     target = _bag_target(path)
     grid = route.grid if inflated else route.map
@@ -603,19 +613,27 @@ def write_map_bag(grid: Grid, path: str | Path, *, topic: str = "/map", stamp_ns
     return _write_bag(target, grid, build, stamp_ns)
 
 
-def _bag_target(path: str | Path) -> Path:
+def _bag_target(path: "str | Path | Output") -> "Path | Output":
+    """``path`` checked for a bag suffix: a file name, or an :class:`gridnav.io.atomic.Output` reserved for it."""
     _rosbags()
-    target = Path(path)
-    if target.suffix.lower() not in WRITE_SUFFIXES:
+    name = Path(path.path if hasattr(path, "commit") else path)
+    if name.suffix.lower() not in WRITE_SUFFIXES:
         raise InvalidRequestError(
-            f"cannot write a bag as {target.name!r}; use one of " + ", ".join(f"{s} ({n})" for s, n in WRITE_SUFFIXES.items())
+            f"cannot write a bag as {name.name!r}; use one of " + ", ".join(f"{s} ({n})" for s, n in WRITE_SUFFIXES.items())
         )
-    return target
+    return path if hasattr(path, "commit") else name
 
 
-def _write_bag(target: Path, grid: Grid, build: Any, stamp_ns: int | None) -> Path:
-    """Write the messages ``build(store, ros1, stamp)`` gives, all at ``stamp_ns``, to ``target`` atomically."""
+def _write_bag(target: "Path | Output", grid: Grid, build: Any, stamp_ns: int | None) -> Path:
+    """Write the messages ``build(store, ros1, stamp)`` gives, all at ``stamp_ns``, to ``target`` atomically.
+
+    The bag is written whole in a temporary folder, then its one storage file
+    goes to ``target`` by the rules of :class:`gridnav.io.atomic.Output`
+    (renamed into place beside it, never half-written).
+    """
     from rosbags.typesys import Stores, get_typestore
+
+    from .atomic import Output
 
     if grid.resolution is None:
         raise InvalidRequestError("the map has no resolution; a bag's map needs metres per cell (Grid(..., resolution=))")
@@ -624,17 +642,21 @@ def _write_bag(target: Path, grid: Grid, build: Any, stamp_ns: int | None) -> Pa
     if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, (int, np.integer)) or stamp_ns < 0:
         raise InvalidRequestError(f"stamp_ns must be an integer of nanoseconds >= 0, got {stamp_ns!r}")
     stamp_ns = int(stamp_ns)
-    suffix = target.suffix.lower()
+    reserved = hasattr(target, "commit")
+    name = Path(target.path) if reserved else Path(target)
+    suffix = name.suffix.lower()
     ros1 = suffix == ".bag"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.LATEST)
     messages = build(store, ros1, stamp_ns)
-    directory = target.parent if str(target.parent) else Path(".")
-    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=directory))
+    out = target if reserved else Output(name, "bag")  # checked and reserved before the bag is built
+    work = None
     try:
+        directory = out.target.parent if out.kind == "file" else None
+        work = Path(tempfile.mkdtemp(prefix=f".{name.name}.", dir=directory))
         if ros1:
             from rosbags.rosbag1 import Writer as Writer1
 
-            staged = work / target.name
+            staged = work / name.name
             with Writer1(staged) as writer:
                 for topic, msgtype, message in messages:
                     connection = writer.add_connection(topic, msgtype, typestore=store, latching=1)
@@ -650,19 +672,18 @@ def _write_bag(target: Path, grid: Grid, build: Any, stamp_ns: int | None) -> Pa
                     writer.write(connection, stamp_ns, store.serialize_cdr(message, msgtype))
             stored = [p for p in bag_dir.iterdir() if p.suffix == suffix]
             if len(stored) != 1:  # pragma: no cover - rosbags writes one storage file per bag
-                raise MapFormatError(f"expected one {suffix} file in the written bag, found {len(stored)}", path=target)
+                raise MapFormatError(f"expected one {suffix} file in the written bag, found {len(stored)}", path=name)
             staged = stored[0]
-        os.chmod(staged, 0o666 & ~_umask())
-        os.replace(staged, target)
-    finally:
+        data = staged.read_bytes()
         shutil.rmtree(work, ignore_errors=True)
-    return target
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+        work = None
+        out.commit(data)
+    finally:
+        if work is not None:
+            shutil.rmtree(work, ignore_errors=True)
+        if not reserved:
+            out.discard()
+    return name
 
 
 def _header(store: Any, stamp_ns: int, ros1: bool) -> Any:
