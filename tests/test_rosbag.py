@@ -590,3 +590,59 @@ def test_a_plan_without_a_path_writes_an_empty_path(tmp_path):
     topics = _read_all(route.to_bag(tmp_path / "none.bag", stamp_ns=1))
     assert topics["/plan"][2].poses == [] and topics["/plan"][2].header.frame_id == "map"
     assert topics["/map"][2].data.reshape(3, 5)[::-1].tolist() == np.where(blocked, 100, 0).tolist()
+
+
+# ------------------------------------------------------------------------------------ main's file rules on bags
+
+
+def _small_bag(folder, fmt="mcap-file", name="run"):
+    return record(folder, fmt, [("/map", "nav_msgs/msg/OccupancyGrid",
+                                 lambda s: occupancy_message(s, np.zeros(12), 4, 3, 0.1, (0.0, 0.0)), 1)], name)
+
+
+@pytest.mark.parametrize("special", ["fifo", "zero"])
+def test_a_bag_name_that_is_not_a_regular_file_is_refused_without_opening_it(tmp_path, capsys, special):
+    import os
+
+    path = tmp_path / "run.mcap"
+    if special == "fifo":
+        os.mkfifo(path)  # opening it for reading would wait for a writer forever
+    else:
+        path.symlink_to("/dev/zero")  # would be read without end
+    with pytest.raises(MapFormatError, match="not a regular file"):
+        gridnav.load_map(path)
+    code, _, err = run_cli(["info", path], capsys)
+    assert code == 2 and err.count("\n") == 1 and "not a regular file" in err
+
+
+def test_load_map_takes_a_rosbag2_folder_and_refuses_resolution_for_a_bag(tmp_path):
+    folder = _small_bag(tmp_path, "rosbag2-sqlite3-folder")
+    assert folder.is_dir() and gridnav.load_map(folder).shape == (3, 4)
+    for bag in (folder, _small_bag(tmp_path, name="file")):
+        with pytest.raises(InvalidRequestError, match="sets its own resolution"):
+            gridnav.load_map(bag, resolution=0.5)
+    (tmp_path / "plain").mkdir()
+    with pytest.raises(MapFormatError, match="is a directory"):
+        gridnav.load_map(tmp_path / "plain")  # a folder, but not a bag: no metadata.yaml
+
+
+def test_cli_bag_out_follows_the_output_rules(tmp_path, capsys):
+    import os
+
+    bag = _small_bag(tmp_path)
+    before = bag.read_bytes()
+    args = ["--start-xy", "0.05,0.05", "--goal-xy", "0.35,0.05", "--robot-radius", "0"]
+    code, _, err = run_cli(["plan", bag, *args, "--out", bag], capsys)
+    assert code == 2 and "is the input" in err and err.count("\n") == 1 and bag.read_bytes() == before
+    # Through a symlink: the file it points to is replaced, the link stays a link; no temporary is left.
+    (tmp_path / "real.bag").write_bytes(b"old")
+    (tmp_path / "link.bag").symlink_to("real.bag")
+    code, _, err = run_cli(["plan", bag, *args, "--out", tmp_path / "link.bag"], capsys)
+    assert (code, err) == (0, "") and os.path.islink(tmp_path / "link.bag")
+    assert [t.topic for t in bag_topics(tmp_path / "real.bag")] == ["/map", "/plan"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.bag", "real.bag", "run.mcap"]
+    code, _, err = run_cli(["info", bag, "--plot", tmp_path / "figure.bmp"], capsys)
+    assert code == 2 and "--plot" in err and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.bag", "real.bag", "run.mcap"]
+    code, out, err = run_cli(["info", bag, "--topic", "/map", "--resolution", "1"], capsys)
+    assert code == 2 and "sets its own resolution" in err
