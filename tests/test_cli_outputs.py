@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -282,6 +283,10 @@ def test_python_dash_m_gridnav_runs_the_command_line(tmp_path):
 
 
 def test_the_readme_promises_no_shared_data():
+    """The examples a reader runs (console lines, Python) read shipped maps; the full benchmark set is only named."""
     for page in ("README.md", "docs/cli.md", "docs/robot-maps.md"):
         text = (ROOT / page).read_text()
-        assert "../shared/data/movingai/" not in text and "../shared/data/ros/" not in text, page
+        runnable = [line for line in text.splitlines() if line.startswith(("$ gridnav", ">>>", "..."))]
+        runnable += re.findall(r"```python\n(.*?)```", text, re.S)
+        for line in runnable:
+            assert "../shared/data/movingai/" not in line and "../shared/data/ros/" not in line, (page, line)

@@ -34,7 +34,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
 __all__ = ["plot_plan", "plot_world_plan", "plot_values", "plot_field", "animate_search", "save_figure",
-           "legend_handles", "COLORS", "LABELS", "FIGURE_FORMATS", "CROPS"]
+           "legend_handles", "plot_bag", "COLORS", "LABELS", "FIGURE_FORMATS", "CROPS"]
 
 COLORS = {
     "free": "#ffffff",
@@ -340,6 +340,86 @@ def plot_world_plan(
                                      ("start", start is not None), ("goal", goal is not None)) if present]
         shade = (1 - inflated_alpha) * np.ones(3) + inflated_alpha * np.array(to_rgb(COLORS["inflated"]))
         _legend(ax, keys, {"unknown": COLORS["map_unknown"], "inflated": tuple(shade)})
+    return ax
+
+
+def plot_bag(
+    path: Any,
+    ax: "Axes | None" = None,
+    *,
+    topic: str | None = None,
+    search_topic: str = "/search",
+    title: str | None = None,
+    crop_to_known: bool = False,
+    crop: str | None = None,
+    legend: bool = True,
+) -> "Axes":
+    """Draw what a ROS bag holds, read back from the file: its map, searched cells and paths, in metres.
+
+    The map is the last message of ``topic`` (default ``/map`` when the bag has
+    it, else its only map topic), drawn as :func:`plot_world_plan` draws maps;
+    the last ``search_topic`` grid, when the bag has one (as
+    :meth:`gridnav.WorldPlan.to_bag` writes it with ``search=True``), shades
+    the expanded and reached cells; every ``nav_msgs/Path`` topic is a red line
+    from a red star (first pose) to a green star (last pose), and a legend
+    beside the map says so. The title defaults to the bag's name and topics
+    (``title=""`` for none). ``crop`` (or ``crop_to_known=True``) is as in
+    :func:`plot_world_plan`. Needs the ``gridnav[ros]`` extra.
+    """
+    from pathlib import Path
+
+    from matplotlib.colors import to_rgb
+
+    from .io.rosbag import SEARCH_EXPANDED, SEARCH_REACHED, bag_topics, load_bag_map, load_bag_values, read_bag_paths
+
+    topics = bag_topics(path)
+    grids = [t.topic for t in topics if t.is_grid]
+    if topic is None and "/map" in grids:
+        topic = "/map"
+    grid = load_bag_map(path, topic=topic)
+    if crop is None and crop_to_known:
+        crop = "known"
+    plt = _pyplot()
+    res, (ox, oy) = grid.resolution, grid.origin
+    paths = [points for _, (_, points) in sorted(read_bag_paths(path).items()) if len(points)]
+    # Path points as (row, col) cell coordinates, for crop="path".
+    cells = [np.column_stack((grid.rows - (p[:, 1] - oy) / res - 0.5, (p[:, 0] - ox) / res - 0.5)) for p in paths]
+    r0, r1, c0, c1 = _crop_box(grid, crop, cells)
+    if ax is None:
+        longest = max(r1 - r0, c1 - c0)
+        _, ax = plt.subplots(figsize=(7 * (c1 - c0) / longest + 0.8, 7 * (r1 - r0) / longest + 0.6))
+    image = np.ones(grid.shape + (3,))
+    searched = False
+    if search_topic in grids and search_topic != topic:
+        search = load_bag_values(path, topic=search_topic)
+        if search.shape == grid.shape:
+            image[search >= SEARCH_REACHED] = to_rgb(COLORS["visited"])
+            image[search >= SEARCH_EXPANDED] = to_rgb(COLORS["expanded"])
+            searched = bool((search >= SEARCH_REACHED).any())
+    unknown = grid.unknown if grid.unknown is not None else np.zeros(grid.shape, dtype=bool)
+    image[unknown] = to_rgb(COLORS["map_unknown"])
+    image[grid.blocked & ~unknown] = to_rgb(COLORS["blocked"])
+    extent = (ox, ox + grid.cols * res, oy, oy + grid.rows * res)
+    ax.imshow(image, interpolation="nearest", origin="upper", extent=extent)
+    star = _star_size(ax, max(r1 - r0, c1 - c0))
+    for points in paths:
+        ax.plot(points[:, 0], points[:, 1], color=COLORS["path"], linewidth=1.8)
+        _star(ax, points[0, 0], points[0, 1], COLORS["start"], star)
+        _star(ax, points[-1, 0], points[-1, 1], COLORS["goal"], star)
+    ax.set_xlim(ox + c0 * res, ox + c1 * res)
+    ax.set_ylim(oy + (grid.rows - r1) * res, oy + (grid.rows - r0) * res)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if title is None:
+        title = f"{Path(str(path)).name}: {', '.join(t.topic for t in topics)}"
+    if title:
+        ax.set_title(title)
+    if legend:
+        keys = [k for k, present in (("blocked", (grid.blocked & ~unknown).any()), ("unknown", unknown.any()),
+                                     ("visited", searched), ("expanded", searched), ("path", bool(paths)),
+                                     ("start", bool(paths)), ("goal", bool(paths))) if present]
+        _legend(ax, keys, {"unknown": COLORS["map_unknown"]})
     return ax
 
 

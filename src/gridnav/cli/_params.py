@@ -136,15 +136,19 @@ def map_options(command: Any) -> Any:
     return command
 
 
-def load_grid(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None) -> Any:
-    """The map as :func:`gridnav.load_map` reads it with the options of :func:`map_options`."""
+def load_grid(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None,
+              **reader_options: Any) -> Any:
+    """The map as :func:`gridnav.load_map` reads it with the options of :func:`map_options`.
+
+    ``reader_options`` go to the format's reader as they are (a bag's ``topic`` and ``index``).
+    """
     from ..io import load_map
 
     if origin is not None and resolution is None:
         raise click.UsageError("--origin needs --resolution (metres per cell) too")
     options = {name: value for name, value in (("unknown", unknown), ("resolution", resolution), ("origin", origin))
                if value is not None}
-    return load_map(map_path, **options)
+    return load_map(map_path, **options, **reader_options)
 
 
 def check_suffix(path: Path | None, suffixes: Any, what: str) -> str | None:

@@ -9,34 +9,72 @@ from typing import Any
 import click
 
 from . import EXIT_OK, cli
-from ._params import MAP, load_grid, map_options
+from ._params import MAP, check_suffix, load_grid, map_inputs, map_options, reserve_outputs
 
 
 @cli.command("info")
 @click.argument("map_path", metavar="MAP", type=MAP, required=False)
 @click.option("--json", "as_json", is_flag=True, help="Print the facts as one JSON object.")
 @map_options
+@click.option("--topic", default=None, help="A ROS bag's map topic: show that map (its last message).")
+@click.option("--message", type=int, default=None,
+              help="With a ROS bag: the map message at this position of the topic (0 first, -1 last).")
+@click.option("--plot", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="A ROS bag: draw its map (/map or --topic), /search grid and paths to FILE (.png, .svg, .pdf, .jpg).")
 @click.option("--engine", is_flag=True,
               help="Instead of a map: the engines available here and the one-time cost of loading each kernel.")
 def info_command(map_path: Path | None, as_json: bool, unknown: str | None, resolution: float | None,
-                 origin: tuple | None, engine: bool) -> int:
+                 origin: tuple | None, topic: str | None, message: int | None, plot: Path | None, engine: bool) -> int:
     """Show a map's size, resolution, origin and free/occupied/unknown cell counts.
 
-    MAP is a map file or example:NAME ('gridnav examples' lists them). With
+    MAP is a map file or example:NAME ('gridnav examples' lists them). For a
+    ROS bag (.mcap, .db3, .bag or a rosbag2 folder) without --topic: list its
+    topics, with the size, resolution and origin of each map topic. With
     --engine (and no MAP): the engines, numba's version and cache folder, and
     how long each compiled kernel takes to load in a fresh process.
     """
+    bag_options = {name: value for name, value in (("topic", topic), ("index", message)) if value is not None}
+    files: dict[str, Any] = {}
     if engine:
         if map_path is not None:
             raise click.UsageError("--engine describes the engines, not a map; give either MAP or --engine")
+        if plot is not None or bag_options:
+            raise click.UsageError("--plot, --topic and --message describe a ROS bag, not the engines")
         facts = _engine_facts()
     elif map_path is None:
         raise click.UsageError("Missing argument 'MAP' (or --engine)")
     else:
-        facts = _map_facts(map_path, unknown, resolution, origin)
+        from ..io.rosbag import is_bag
+
+        if plot is not None:
+            if not is_bag(map_path):
+                raise click.BadParameter("draws a ROS bag (.mcap, .db3, .bag or a rosbag2 folder)", param_hint="--plot")
+            from ..viz import FIGURE_FORMATS
+
+            files = reserve_outputs({"--plot": plot}, map_inputs(map_path))
+            check_suffix(plot, tuple(FIGURE_FORMATS), "--plot")
+        if is_bag(map_path) and not bag_options:
+            if resolution is not None or origin is not None:
+                raise click.UsageError("a bag's maps set their own resolution and origin; do not give --resolution "
+                                       "or --origin for it")
+            facts = _bag_facts(map_path)
+        else:
+            facts = _map_facts(map_path, unknown, resolution, origin, bag_options)
+    if "topics" in facts:
+        _echo_bag(facts, as_json)
+    else:
+        _echo_facts(facts, as_json)
+    if plot is not None:
+        from ..viz import plot_bag, save_figure
+
+        save_figure(plot_bag(map_path, topic=topic), files["--plot"])
+    return EXIT_OK
+
+
+def _echo_facts(facts: dict[str, Any], as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps(facts))
-        return EXIT_OK
+        return
     for key, value in facts.items():
         if value is None:
             continue
@@ -53,11 +91,32 @@ def info_command(map_path: Path | None, as_json: bool, unknown: str | None, reso
         elif key == "blocked" and "occupied" in facts:
             value = f"{value} (as planned: occupied; unknown cells plan as free)"
         click.echo(f"{key:<11} {value}")
-    return EXIT_OK
 
 
-def _map_facts(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None) -> dict[str, Any]:
-    grid = load_grid(map_path, unknown, resolution, origin)
+def _bag_facts(path: Path) -> dict[str, Any]:
+    from ..io.rosbag import describe_bag
+
+    return {"path": str(path), "topics": describe_bag(path)}
+
+
+def _echo_bag(facts: dict[str, Any], as_json: bool) -> None:
+    if as_json:
+        click.echo(json.dumps(facts))
+        return
+    topics = facts["topics"]
+    click.echo(f"{'path':<11} {facts['path']}")
+    width = max([len(t["topic"]) for t in topics] + [5])
+    for t in topics:
+        line = f"{'topic':<11} {t['topic']:<{width}}  {t['type']}  {t['messages']} message{'s' if t['messages'] != 1 else ''}"
+        if "width" in t:
+            line += (f"  {t['width']}x{t['height']} cells  {t['resolution']:g} m/cell"
+                     f"  origin {t['origin'][0]:g},{t['origin'][1]:g}")
+        click.echo(line)
+
+
+def _map_facts(map_path: Path, unknown: str | None, resolution: float | None, origin: tuple | None,
+               bag_options: dict[str, Any]) -> dict[str, Any]:
+    grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
     facts: dict[str, Any] = {"path": str(map_path), "rows": grid.rows, "cols": grid.cols, "free": grid.free_count}
     if grid.unknown is not None:
         # A map that knows unknown cells: occupied and unknown apart, and how the unknown ones plan.
@@ -72,6 +131,7 @@ def _map_facts(map_path: Path, unknown: str | None, resolution: float | None, or
     if grid.resolution is not None:
         facts["width_m"] = round(grid.cols * grid.resolution, 9)
         facts["height_m"] = round(grid.rows * grid.resolution, 9)
+    facts.update(bag_options)  # which message of a bag: topic, index
     return facts
 
 

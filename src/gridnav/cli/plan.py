@@ -13,12 +13,17 @@ from ._params import CELL, MAP, POINT, check_suffix, load_grid, map_inputs, map_
 
 # --out formats by suffix (gridnav.io.paths), and --plot formats (gridnav.viz; .gif animates the search).
 OUT_SUFFIXES = (".json", ".csv", ".yaml", ".yml")
+BAG_OUT_SUFFIXES = (".mcap", ".db3", ".bag")  # gridnav.io.rosbag, in metres only
 PLOT_SUFFIXES = (".png", ".svg", ".pdf", ".jpg", ".jpeg", ".gif")
 CROPS = ("known", "path")
 
 
 @cli.command("plan")
 @click.argument("map_path", metavar="MAP", type=MAP)
+@click.option("--topic", default=None,
+              help="Map topic of a ROS bag (.mcap, .db3, .bag or a rosbag2 folder); its last message is used.")
+@click.option("--message", type=int, default=None,
+              help="With a ROS bag: the map message at this position of the topic (0 first, -1 last) [default: -1].")
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (with --goal).")
 @click.option("--goal", type=CELL, multiple=True,
               help="Goal cell as ROW,COL (with --start); repeat for several: the path goes to the cheapest.")
@@ -46,21 +51,24 @@ CROPS = ("known", "path")
 @click.option("--clearance", type=click.FloatRange(min=0), default=None,
               help="With --smooth: metres (with --start-xy) or cells the smoothed path keeps from blocked and "
                    "unknown cells [default: the robot radius in metres; 0 cells].")
+@click.option("--include-search", is_flag=True, help="With a bag --out: also write the searched cells as the /search grid.")
+@click.option("--inflated-map", is_flag=True, help="With a bag --out: write the map inflated by the robot's radius as /map.")
 @planning_options
 @click.option("--json", "as_json", is_flag=True, help="Print the result as one JSON object.")
 @click.option("--out", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), default=None,
               help="Also write the result to FILE, in the format its suffix names: .json, .csv (row,col cells; "
-                   "x,y waypoints in metres), .yaml (nav_msgs/Path in metres); - writes JSON to standard output "
-                   "instead of the summary.")
+                   "x,y waypoints in metres), .yaml (nav_msgs/Path in metres), or in metres a ROS bag of /map and "
+                   "/plan (.mcap, .db3 rosbag2, .bag ROS 1); - writes JSON to standard output instead of the "
+                   "summary.")
 @click.option("--plot", type=click.Path(dir_okay=False, allow_dash=True, path_type=Path), default=None,
               help="Draw the map, search and path to FILE: .png, .svg, .pdf or .jpg; .gif animates the search "
                    "(cells only); - writes PNG to standard output.")
 @click.option("--crop", type=click.Choice(CROPS), is_flag=False, flag_value="known", default=None,
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
-def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, robot_radius, goal_tolerance,
-                 start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify, smooth, clearance,
-                 as_json, out, plot, crop, **plan_options) -> int:
+def plan_command(map_path: Path, topic, message, start, goal, scen, index, start_xy, goal_xy, robot_radius,
+                 goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
+                 smooth, clearance, include_search, inflated_map, as_json, out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), or from --start-xy to --goal-xy (metres).
 
     MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
@@ -84,7 +92,11 @@ def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, ro
         raise click.UsageError("Missing option '--start' and '--goal' (cells), or '--start-xy' and '--goal-xy' (metres)")
     # Reserved first: an output that is one of the inputs is refused as such, whatever its suffix.
     files = reserve_outputs({"--out": out, "--plot": plot}, map_inputs(map_path) + ([scen] if scen is not None else []))
-    out_format = _format(out, OUT_SUFFIXES, "--out", ".json")
+    out_format = _format(out, OUT_SUFFIXES + BAG_OUT_SUFFIXES, "--out", ".json")
+    bag_out = out_format in BAG_OUT_SUFFIXES
+    if (include_search or inflated_map) and not bag_out:
+        raise click.UsageError("--include-search and --inflated-map apply to a bag --out (.mcap, .db3, .bag)")
+    bag_options = {name: value for name, value in (("topic", topic), ("index", message)) if value is not None}
     plot_format = _format(plot, PLOT_SUFFIXES, "--plot", ".png")
     if crop is not None and plot is None:
         raise click.UsageError("--crop shapes the figure of --plot FILE; give --plot too")
@@ -98,7 +110,11 @@ def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, ro
         if plot_format == ".gif":
             raise click.BadParameter("an animation (.gif) shows a search in cells; use .png, .svg, .pdf or .jpg "
                                      "for a plan in metres", param_hint="--plot")
-        grid = load_grid(map_path, unknown, resolution, origin)
+        if bag_out:
+            from ..io.rosbag import _rosbags
+
+            _rosbags()  # a missing extra fails before the map is read
+        grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
         if grid.resolution is None:
             raise click.UsageError(
                 f"{map_path} has no resolution, so --start-xy/--goal-xy (metres) cannot be placed on it: a Moving AI "
@@ -106,14 +122,17 @@ def plan_command(map_path: Path, start, goal, scen, index, start_xy, goal_xy, ro
                 "(default 0,0), or plan in cells with --start R,C --goal R,C"
             )
         return _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                           cost_scaling, simplify, smooth, clearance, as_json, out, out_format, plot, crop, plan_options,
-                           files)
+                           cost_scaling, simplify, smooth, clearance, include_search, inflated_map, as_json, out,
+                           out_format, plot, crop, plan_options, files)
     given = [name for name, value in robot_options.items() if value is not None]
     if given:
         verb = "applies" if len(given) == 1 else "apply"
         raise click.UsageError(f"{', '.join(given)} {verb} to --start-xy/--goal-xy (metres), not to cells")
+    if bag_out:
+        raise click.BadParameter(f"{str(out)!r}: a bag holds a plan in metres; plan with --start-xy and --goal-xy",
+                                 param_hint="--out")
 
-    grid = load_grid(map_path, unknown, resolution, origin)
+    grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
     if scenario is not None and (scenario.height, scenario.width) != grid.shape:
         raise click.BadParameter(f"query {index} of {str(scen)!r} is for a {scenario.width}x{scenario.height} map "
                                  f"({scenario.map_name}), but {str(map_path)!r} is {grid.cols}x{grid.rows}",
@@ -174,14 +193,15 @@ def _title(grid, what: str, result, length_m: float | None = None) -> str:
 
 
 def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_escape, inflation_radius,
-                cost_scaling, simplify, smooth, clearance, as_json, out, out_format, plot, crop, plan_options,
+                cost_scaling, simplify, smooth, clearance, include_search, inflated_map, as_json, out, out_format, plot,
+                crop, plan_options,
                 files) -> int:
     from ..robot import WorldPlanner
 
     planner = WorldPlanner(grid, robot_radius_m=robot_radius, inflation_radius_m=inflation_radius,
                            cost_scaling_factor=cost_scaling, **plan_options)
     route = planner.plan(start_xy, goal_xy, goal_tolerance_m=goal_tolerance, start_escape_m=start_escape,
-                         simplify=simplify, smooth=smooth, clearance_m=clearance)
+                         simplify=simplify, smooth=smooth, clearance_m=clearance, trace=include_search)
     record = route.to_dict()
     if _is_stdout(out) or _is_stdout(plot):
         pass  # standard output carries the file instead of the summary
@@ -198,7 +218,9 @@ def _plan_world(grid, start_xy, goal_xy, robot_radius, goal_tolerance, start_esc
             click.echo(f"goal moved  {route.goal_offset_m:.3f} m to cell {tuple(route.goal_cell)}")
         if route.reason:
             click.echo(f"reason      {route.reason}")
-    if out is not None:
+    if out_format in BAG_OUT_SUFFIXES:
+        route.to_bag(files["--out"], inflated=inflated_map, search=include_search)
+    elif out is not None:
         from ..io.paths import format_path
 
         files["--out"].commit_text(format_path(route, out_format))

@@ -32,12 +32,15 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     Registered: ``.yaml``/``.yml`` map_server maps
     (:func:`gridnav.io.rosmap.load_ros_map`, option ``unknown="blocked"|"free"``)
     and images such as ``.png``/``.pgm`` (:func:`gridnav.io.image.load_image_map`,
-    options ``threshold``, ``unknown``).
+    options ``threshold``, ``unknown``); ROS bags, ``.mcap``/``.db3``/``.bag``
+    files and rosbag2 folders (:func:`gridnav.io.rosbag.load_bag_map`, options
+    ``topic``, ``index``, ``time_ns``, ``unknown``, ``occupied_thresh``,
+    ``free_thresh``, ``costs``, ``cost_weight``; the ``gridnav[ros]`` extra).
 
     Every format takes ``resolution`` (metres per cell) and ``origin`` (world
     ``(x, y)`` of the lower-left corner, with ``resolution``), which give a map
-    that has none its metres; a map_server yaml sets both itself and refuses
-    them. ``unknown`` is accepted by every format and changes nothing where the
+    that has none its metres; a map_server yaml and a bag set both themselves
+    and refuse them. ``unknown`` is accepted by every format and changes nothing where the
     format has no unknown cells (Moving AI maps, ASCII grids). Errors are
     :class:`gridnav.MapFormatError` naming the file and line or key.
 
@@ -54,8 +57,10 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     if origin is not None and resolution is None:
         raise InvalidRequestError(f"origin {origin!r} needs a resolution (metres per cell) too; give both")
     suffix = Path(path).suffix.lower()
-    if suffix in READERS:
-        reader = READERS[suffix]
+    reader = READERS.get(suffix)
+    if reader is None and Path(path).is_dir() and (Path(path) / "metadata.yaml").is_file():
+        from .rosbag import map_reader as reader  # a rosbag2 folder
+    if reader is not None:
         names = _option_names(reader)
         if names is not None and set(options) - names:
             raise InvalidTypeError(
@@ -71,7 +76,9 @@ def load_map(path: str | Path, **options: Any) -> Grid:
             if unknown not in UNKNOWN_POLICIES:
                 raise UnknownOptionError("unknown policy", unknown, UNKNOWN_POLICIES)
         if options:
-            image_suffixes = ", ".join(s for s in sorted(READERS) if s not in (".yaml", ".yml"))
+            from .image import IMAGE_SUFFIXES
+
+            image_suffixes = ", ".join(s for s in sorted(READERS) if s in IMAGE_SUFFIXES)
             raise MapFormatError(
                 f"{', '.join(sorted(options))} applies only to images ({image_suffixes}); this file is read as a "
                 "Moving AI map or an ASCII grid",
@@ -117,6 +124,12 @@ def _register_raster_formats() -> None:
         READERS.setdefault(suffix, map_reader)
     for suffix in IMAGE_SUFFIXES:
         READERS.setdefault(suffix, load_image_map)
+    # ROS bags; rosbags itself loads on first use.
+    from .rosbag import BAG_SUFFIXES
+    from .rosbag import map_reader as bag_reader
+
+    for suffix in BAG_SUFFIXES:
+        READERS.setdefault(suffix, bag_reader)
 
 
 _register_raster_formats()

@@ -169,6 +169,20 @@ class WorldPlan:
         record["length_m"] = None if not self.result.found else float(self.length_m)
         return record
 
+    def to_bag(self, path: str | Path, *, inflated: bool = False, search: bool = False,
+               stamp_ns: int | None = None) -> Path:
+        """Write the map (``/map``), the path (``/plan``) and optionally the search (``/search``) to a ROS bag.
+
+        The format follows the suffix: ``.mcap`` (opens in Foxglove), ``.db3``
+        (rosbag2 sqlite3) or ``.bag`` (ROS 1); needs the ``gridnav[ros]``
+        extra. ``inflated=True`` writes the inflated grid as the map;
+        ``search=True`` needs a plan made with ``trace=True``. See
+        :func:`gridnav.io.rosbag.write_plan_bag`.
+        """
+        from ..io.rosbag import write_plan_bag
+
+        return write_plan_bag(self, path, inflated=inflated, search=search, stamp_ns=stamp_ns)
+
     def __repr__(self) -> str:
         if self:
             return f"<WorldPlan FOUND length_m={self.length_m:.3f} waypoints={len(self.waypoints)}>"
@@ -291,6 +305,7 @@ class WorldPlanner:
         simplify: bool = False,
         smooth: bool = False,
         clearance_m: float | None = None,
+        trace: bool = False,
     ) -> WorldPlan:
         """Plan from ``start_xy`` to ``goal_xy`` (map-frame metres).
 
@@ -325,6 +340,8 @@ class WorldPlanner:
         keeps ``clearance_m`` metres (default: the robot's radius) from the
         map's own blocked and unknown cells, exactly measured. Neither step
         lengthens the path or enters a blocked or unknown cell.
+        ``trace=True`` records the search (``result.trace``), for figures and
+        :meth:`WorldPlan.to_bag` ``(search=True)``.
         """
         start_pt = _point("start_xy", start_xy)
         clearance = check_metres("clearance_m", clearance_m, allow_none=True)
@@ -364,7 +381,7 @@ class WorldPlanner:
                     (goal, offset), adjusted = found, True
 
         # 3) Plan on the inflated grid with the core planner.
-        result = self.planner.plan(start, goal)
+        result = self.planner.plan(start, goal, trace=trace)
         if smooth and result.found:
             from ..smoothing import shortcut, smooth_path
 
