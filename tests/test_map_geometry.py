@@ -40,7 +40,7 @@ def test_a_map_server_yaml_refuses_geometry_of_its_own():
 def test_origin_needs_a_resolution_and_bad_values_name_themselves():
     with pytest.raises(gridnav.InvalidRequestError, match="origin .* needs a resolution"):
         load_map(ARENA, origin=(1, 2))
-    with pytest.raises(gridnav.InvalidGridError, match="resolution must be a finite number of metres per cell > 0"):
+    with pytest.raises(gridnav.InvalidGridError, match=r"resolution must be a number of metres per cell in \[1e-09, 1e\+09\], got -1.0"):
         load_map(ARENA, resolution=-1.0)
 
 

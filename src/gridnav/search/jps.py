@@ -66,9 +66,9 @@ returns the same path, counts and trace as :class:`JumpPointSearch`.
 >>> jps = plan(Grid(blocked), (3, 0), (3, 8), algorithm="jps", backend="python")
 >>> astar = plan(Grid(blocked), (3, 0), (3, 8), backend="python")
 >>> jps.length == astar.length, jps.expanded, astar.expanded
-(True, 4, 24)
->>> jps.extras["jump_points"].tolist()
-[[3, 0], [0, 3], [0, 5], [3, 8]]
+(True, 3, 24)
+>>> jps.extras["jump_points"].tolist()    # (0, 3) is pruned: a diagonal jump's intermediate point
+[[3, 0], [0, 5], [3, 8]]
 """
 
 from __future__ import annotations
