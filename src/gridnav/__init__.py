@@ -24,6 +24,7 @@ from .options import PlanOptions
 from .registry import ALGORITHMS, AlgorithmSpec
 from .planner import Planner, plan
 from .fields import descend, distance_field
+from .replanning import ReplanningPlanner
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
@@ -36,6 +37,7 @@ __all__ = [
     "Planner",
     "distance_field",
     "descend",
+    "ReplanningPlanner",
     "PlanOptions",
     "PlanResult",
     "PlanStatus",

@@ -232,3 +232,8 @@ register_algorithm(AlgorithmSpec(
     notes="stops when the best meeting cost is at most the larger of the two open lists' minimum f; "
           "weight is ignored (always 1)",
 ))
+register_algorithm(AlgorithmSpec(
+    "dstar_lite", "D* Lite: searches from the goal and repairs its values when the map changes (gridnav.ReplanningPlanner)",
+    reference="gridnav.search.dstar_lite:DStarLite", kernel="gridnav._kernels.dstar_lite:DStarLiteKernel",
+    optimality="weighted", stateful=True,
+))

@@ -1,0 +1,621 @@
+"""Compiled D* Lite on a padded grid that changes: the legal-move bytes are updated in place.
+
+Every rule is the one of the reference (:mod:`gridnav.search.dstar_lite`),
+restated for flat arrays (the padded layout of :mod:`gridnav._kernels.engine`):
+
+* ``moves[i]``: bit ``k`` set when move ``k`` of
+  :data:`gridnav.neighborhoods.OFFSETS` is legal from cell ``i``, exactly
+  :func:`gridnav._kernels.engine.legal_move_map`; a map change rewrites the
+  bytes of the 3x3 neighbourhood of each changed cell (:func:`refresh_moves`),
+  never the whole map. ``free[i]`` is the padded free mask it is read from.
+* ``g`` and ``rhs`` per cell; the open list ``U`` is the binary heap of
+  :mod:`gridnav._kernels.heap` on rows ``(k1, k2, insertion number, cell)``
+  with ``pos[cell]`` its row (0: not in ``U``), so a key is raised or lowered
+  in place and a cell is removed from the middle. Any exact priority queue on
+  the same strict order pops the same sequence, so this pops what the
+  reference's heap with stale rows pops.
+* ``seen[i] == gen``: cell ``i`` entered ``U`` during the current plan call
+  (the ``visited`` count), a generation stamp as in the other kernels.
+
+A search state lives in its arrays (``ints`` holds the counters, the heap
+size and the insertion counter; ``floats`` the key modifier ``km``), so a
+plan call can stop (budget, full heap, full trace buffers) and resume, and the
+state carries over from one plan call to the next: that is the replanning.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..geometry import king_length
+from ..grid import Cell, Grid
+from ..heuristics import HEURISTICS
+from ..neighborhoods import CORNER_RULES
+from ..options import PlanOptions
+from ..pipeline import Outcome
+from ..result import PlanStatus
+from ..search.dstar_lite import INF_KEY, SLACK_QUANTA, SLACK_RELATIVE
+from ..trace import SearchTrace
+from ._jit import njit
+from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, MAX_GENERATION, flat_offsets, legal_move_map
+from .events import record
+from .heap import ROOT, before, heap_rows, pop, push, sift_up
+from .keys import estimate, key
+from .layout import (
+    EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
+)
+
+__all__ = ["DStarLiteKernel", "refresh_moves", "compute_shortest_path", "repair", "walk", "BYTES_PER_CELL"]
+
+# --- ``ints`` (int64) --------------------------------------------------------------------
+K_START = 0           # padded index of the last start: the keys in U are relative to it
+K_GOAL = 1            # padded index of the goal
+K_WIDTH = 2           # padded width (cols + 2)
+K_NEIGHBORS = 3       # 4 or 8
+K_HEURISTIC = 4       # heuristic code
+K_HAS_COST = 5        # 1: the cost array holds entry costs
+K_MAX_EXPANSIONS = 6  # -1: no limit (per plan call)
+K_TRACE = 7           # 1: record events
+K_GEN = 8             # generation of this plan call (0: not counting, during a map change)
+K_EXPANDED = 9        # expansions in this plan call
+K_VISITED = 10        # distinct cells that entered U in this plan call
+K_COUNTER = 11        # insertion numbers handed out so far
+K_SIZE = 12           # rows in the heap
+K_EVENTS = 13         # trace events recorded in this plan call
+N_K = 14
+# --- ``floats`` (float64) ------------------------------------------------------------------
+F_KM = 0              # the key modifier: sum of h(previous start, next start) over the robot's moves
+F_SCALE = 1           # heuristic scale (the least entry cost)
+N_F = 2
+
+INF = np.inf
+# Room one expansion needs: a row per predecessor plus the cell itself; as many events.
+ROWS_PER_EXPANSION = 10
+EVENTS_PER_STEP = 10
+INITIAL_HEAP_ROWS = 1024
+# moves, free, g, rhs, pos, seen (the cost array adds 8 when the map has costs).
+BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4 + 4
+
+
+# ------------------------------------------------------------------------ the legal-move bytes
+@njit(cache=True)
+def refresh_moves(moves, free, offsets, n_nbrs, rule, width, cells):
+    """Recompute ``moves[i]`` for the padded cells ``cells`` from ``free`` (legal_move_map's rule)."""
+    never = rule == 0
+    one = rule == 1
+    for j in range(cells.shape[0]):
+        i = cells[j]
+        bits = 0
+        if free[i]:
+            for k in range(n_nbrs):
+                if not free[i + offsets[k]]:
+                    continue
+                dr = offsets[O_DR + k]
+                dc = offsets[O_DC + k]
+                if dr != 0 and dc != 0:
+                    side_row = free[i + dr * width] != 0
+                    side_col = free[i + dc] != 0
+                    if never and not (side_row and side_col):
+                        continue
+                    if one and not (side_row or side_col):
+                        continue
+                bits |= 1 << k
+        moves[i] = bits
+
+
+# ---------------------------------------------------------------------------- heap helpers
+@njit(cache=True)
+def _sift_down(heap, pos, size, i, fkey, hkey, order, cell):
+    """Place a row at the hole ``i``: move smaller children up until the row's place is found."""
+    while True:
+        child = 2 * i
+        if child > size:
+            break
+        right = child + 1
+        if right <= size and before(heap[right, 0], heap[right, 1], heap[right, 2],
+                                    heap[child, 0], heap[child, 1], heap[child, 2]):
+            child = right
+        if not before(heap[child, 0], heap[child, 1], heap[child, 2], fkey, hkey, order):
+            break
+        heap[i, 0] = heap[child, 0]
+        heap[i, 1] = heap[child, 1]
+        heap[i, 2] = heap[child, 2]
+        heap[i, 3] = heap[child, 3]
+        pos[heap[child, 3]] = i
+        i = child
+    heap[i, 0] = fkey
+    heap[i, 1] = hkey
+    heap[i, 2] = order
+    heap[i, 3] = cell
+    pos[cell] = i
+
+
+@njit(cache=True)
+def _set_key(heap, pos, size, i, fkey, hkey, order):
+    """Give row ``i`` a new key (higher or lower) and restore the heap order."""
+    cell = heap[i, 3]
+    if before(fkey, hkey, order, heap[i, 0], heap[i, 1], heap[i, 2]):
+        sift_up(heap, pos, i, fkey, hkey, order, cell)
+    else:
+        _sift_down(heap, pos, size, i, fkey, hkey, order, cell)
+
+
+@njit(cache=True)
+def _remove(heap, pos, size, i):
+    """Take row ``i`` out of a heap of ``size`` rows; return the new size."""
+    pos[heap[i, 3]] = 0
+    last = size
+    size -= 1
+    if i == last:
+        return size
+    f, h, o, c = heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3]
+    if i > ROOT and before(f, h, o, heap[i >> 1, 0], heap[i >> 1, 1], heap[i >> 1, 2]):
+        sift_up(heap, pos, i, f, h, o, c)
+    else:
+        _sift_down(heap, pos, size, i, f, h, o, c)
+    return size
+
+
+# ------------------------------------------------------------------------------ the steps
+@njit(cache=True, inline="always")
+def _h(ints, floats, a, b):
+    """h(a, b) between padded cells: the heuristic of the offsets times the scale."""
+    width = ints[K_WIDTH]
+    ra = a // width
+    rb = b // width
+    return estimate(ints[K_HEURISTIC], abs(ra - rb), abs((a - ra * width) - (b - rb * width))) * floats[F_SCALE]
+
+
+@njit(cache=True, inline="always")
+def _entry(cost, has_cost, v):
+    return cost[v] if has_cost else 1.0
+
+
+@njit(cache=True)
+def _best(mp, g, ints, s):
+    """min over s' in Succ(s) of c(s, s') + g(s')."""
+    moves, cost, offsets, steps = mp
+    has_cost = ints[K_HAS_COST] != 0
+    best = INF
+    legal = moves[s]
+    for k in range(ints[K_NEIGHBORS]):
+        if (legal >> k) & 1:
+            v = s + offsets[k]
+            value = g[v] + steps[k] * _entry(cost, has_cost, v)
+            if value < best:
+                best = value
+    return best
+
+
+@njit(cache=True)
+def _best_successor(mp, g, ints, s):
+    """The successor the walk takes from ``s`` (the parent of a trace event); -1 if none."""
+    return _next_step(mp, g, ints, s)[0]
+
+
+@njit(cache=True)
+def _record(mp, st, ints, floats, ev, kind, s):
+    g, rhs = st[0], st[1]
+    m = min(g[s], rhs[s])
+    h = _h(ints, floats, ints[K_START], s)
+    parent = _best_successor(mp, g, ints, s)
+    ints[K_EVENTS] = record(ev[0], ev[1], ev[2], ev[3], ints[K_EVENTS], kind, s, parent, m, h, m + h)
+
+
+@njit(cache=True)
+def _update_vertex(mp, st, ints, floats, ev, s):
+    """UpdateVertex(s): U holds s, with its current key, exactly when s is inconsistent."""
+    g, rhs, pos, seen, heap = st
+    gs = g[s]
+    rs = rhs[s]
+    i = pos[s]
+    if gs != rs:
+        m = min(gs, rs)
+        k1 = key(m + _h(ints, floats, ints[K_START], s) + floats[F_KM])
+        k2 = key(m)
+        if i == 0:
+            ints[K_SIZE] = push(heap, pos, ints[K_SIZE], k1, k2, ints[K_COUNTER], s)
+            ints[K_COUNTER] += 1
+            gen = ints[K_GEN]
+            if gen != 0 and seen[s] != gen:
+                seen[s] = gen
+                ints[K_VISITED] += 1
+            if ints[K_TRACE]:
+                _record(mp, st, ints, floats, ev, EV_OPEN, s)
+        elif k1 != heap[i, 0] or k2 != heap[i, 1]:
+            _set_key(heap, pos, ints[K_SIZE], i, k1, k2, ints[K_COUNTER])
+            ints[K_COUNTER] += 1
+            if ints[K_TRACE]:
+                _record(mp, st, ints, floats, ev, EV_UPDATE, s)
+    elif i != 0:
+        ints[K_SIZE] = _remove(heap, pos, ints[K_SIZE], i)
+
+
+@njit(cache=True)
+def repair(mp, st, ints, floats, ev, cells):
+    """After a map change: rhs and UpdateVertex for ``cells`` (padded, row-major), the goal's rhs kept."""
+    g, rhs = st[0], st[1]
+    goal = ints[K_GOAL]
+    for j in range(cells.shape[0]):
+        u = cells[j]
+        if u != goal:
+            rhs[u] = _best(mp, g, ints, u)
+        _update_vertex(mp, st, ints, floats, ev, u)
+
+
+@njit(cache=True)
+def compute_shortest_path(mp, st, ints, floats, ev, budget):
+    """ComputeShortestPath for the start ``ints[K_START]``; resumable.
+
+    Returns ``FOUND`` when the start is consistent and no key in U is below its
+    key (a path exists when ``g[start]`` is finite), else ``LIMIT_REACHED``,
+    ``PAUSED`` (``budget`` expansions done), ``HEAP_FULL`` or ``TRACE_FULL``.
+    """
+    moves, cost, offsets, steps = mp
+    g, rhs, pos, seen, heap = st
+    start = ints[K_START]
+    goal = ints[K_GOAL]
+    n_nbrs = ints[K_NEIGHBORS]
+    has_cost = ints[K_HAS_COST] != 0
+    max_exp = ints[K_MAX_EXPANSIONS]
+    tracing = ints[K_TRACE] != 0
+    km = floats[F_KM]
+    capacity = heap.shape[0] - 1
+    room = ev[0].shape[0] - EVENTS_PER_STEP
+    done = 0
+    while True:
+        # 1) Stop once the start is consistent and no key in U is below its key (with the slack).
+        if ints[K_SIZE] == 0:
+            return FOUND
+        gs = g[start]
+        rs = rhs[start]
+        m = min(gs, rs)
+        if m == INF:
+            t1 = np.int64(INF_KEY)
+            t2 = np.int64(INF_KEY)
+        else:
+            k1 = m + _h(ints, floats, start, start) + km
+            t1 = key(k1) + key(k1 * SLACK_RELATIVE) + SLACK_QUANTA
+            t2 = key(m)
+        top1 = heap[ROOT, 0]
+        top2 = heap[ROOT, 1]
+        if not ((top1 < t1) or ((top1 == t1) and (top2 < t2))) and gs == rs:
+            return FOUND
+        if max_exp >= 0 and ints[K_EXPANDED] >= max_exp:
+            return LIMIT_REACHED
+        if done >= budget:
+            return PAUSED
+        if ints[K_SIZE] + ROWS_PER_EXPANSION > capacity:
+            return HEAP_FULL
+        if tracing and ints[K_EVENTS] > room:
+            return TRACE_FULL
+        # 2) A key computed before the robot moved is a lower bound: refresh it and look again.
+        u = heap[ROOT, 3]
+        mu = min(g[u], rhs[u])
+        n1 = key(mu + _h(ints, floats, start, u) + km)
+        n2 = key(mu)
+        if (top1 < n1) or ((top1 == n1) and (top2 < n2)):
+            _set_key(heap, pos, ints[K_SIZE], ROOT, n1, n2, ints[K_COUNTER])
+            ints[K_COUNTER] += 1
+            if tracing:
+                _record(mp, st, ints, floats, ev, EV_UPDATE, u)
+            continue
+        ints[K_EXPANDED] += 1
+        done += 1
+        if tracing:
+            _record(mp, st, ints, floats, ev, EV_EXPAND, u)
+        c_u = cost[u] if has_cost else 1.0
+        legal = moves[u]
+        if g[u] > rhs[u]:
+            # 3) Overconsistent: u's cost to the goal is now known; its predecessors may improve.
+            g[u] = rhs[u]
+            pop(heap, pos, ints[K_SIZE])
+            ints[K_SIZE] -= 1
+            pos[u] = 0
+            gu = g[u]
+            for k in range(n_nbrs):
+                if (legal >> k) & 1:
+                    s = u + offsets[k]
+                    if s != goal:
+                        value = gu + steps[k] * c_u
+                        if value < rhs[s]:
+                            rhs[s] = value
+                            _update_vertex(mp, st, ints, floats, ev, s)
+        else:
+            # 4) Underconsistent: forget u's cost; predecessors that relied on it look again,
+            #    and u goes back into U to be lowered to its new cost.
+            g_old = g[u]
+            g[u] = INF
+            for k in range(n_nbrs):
+                if (legal >> k) & 1:
+                    s = u + offsets[k]
+                    if s != goal and rhs[s] == g_old + steps[k] * c_u:
+                        rhs[s] = _best(mp, g, ints, s)
+                        _update_vertex(mp, st, ints, floats, ev, s)
+            _update_vertex(mp, st, ints, floats, ev, u)
+
+
+@njit(cache=True)
+def _next_step(mp, g, ints, s):
+    """The walk's step from ``s``: the successor with the least quantised c + g (first in order),
+    the move's cost and its index; -1 if no successor has a finite g."""
+    moves, cost, offsets, steps = mp
+    has_cost = ints[K_HAS_COST] != 0
+    best = -1
+    best_key = np.int64(INF_KEY)
+    best_c = 0.0
+    best_k = 0
+    legal = moves[s]
+    for k in range(ints[K_NEIGHBORS]):
+        if (legal >> k) & 1:
+            v = s + offsets[k]
+            if g[v] < INF:
+                c = steps[k] * (cost[v] if has_cost else 1.0)
+                kk = key(c + g[v])
+                if kk < best_key:
+                    best = v
+                    best_key = kk
+                    best_c = c
+                    best_k = k
+    return best, best_c, best_k
+
+
+@njit(cache=True)
+def walk(mp, g, ints, start, limit):
+    """The path start -> goal (each step to the least quantised c + g), its cost and diagonal count.
+
+    Returns an empty path if the walk breaks off (a bug: the caller raises).
+    """
+    width = ints[K_WIDTH]
+    goal = ints[K_GOAL]
+    # Two passes: count the cells, then write them (no buffer sized by the map).
+    s = start
+    n = 1
+    while s != goal:
+        v, c, k = _next_step(mp, g, ints, s)
+        if v < 0 or n > limit:
+            return np.empty((0, 2), dtype=np.int64), 0.0, 0
+        s = v
+        n += 1
+    path = np.empty((n, 2), dtype=np.int64)
+    s = start
+    path[0, 0] = s // width - 1
+    path[0, 1] = s % width - 1
+    total = 0.0
+    diagonal = 0
+    for i in range(1, n):
+        v, c, k = _next_step(mp, g, ints, s)
+        total = total + c
+        if k >= 4:
+            diagonal += 1
+        s = v
+        path[i, 0] = s // width - 1
+        path[i, 1] = s % width - 1
+    return path, total, diagonal
+
+
+# ------------------------------------------------------------------------------ the driver
+class DStarLiteKernel:
+    """Compiled D* Lite on a private, changeable copy of one grid; the interface of
+    :class:`gridnav.search.dstar_lite.DStarLite`."""
+
+    def __init__(self, grid: Grid, options: PlanOptions):
+        rows, cols = grid.shape
+        self.shape = grid.shape
+        self.options = options
+        self.width = width = cols + 2
+        self.cells = cells = (rows + 2) * width
+        free = np.zeros((rows + 2, width), dtype=np.uint8)
+        free[1:-1, 1:-1] = ~grid.blocked
+        self.free = free.reshape(-1)
+        self.moves = legal_move_map(grid.blocked, options.neighborhood, options.corner_cutting).reshape(-1)
+        self.cost = np.zeros(1, dtype=np.float64)
+        if grid.cost is not None:
+            self._allocate_costs(grid.cost)
+        self.offsets, self.steps = flat_offsets(options.neighborhood, width)
+        self.rule = CORNER_RULES[options.corner_cutting]
+        self.min_cost = grid.min_cost
+        self.ints = np.zeros(N_K, dtype=np.int64)
+        self.ints[K_WIDTH] = width
+        self.ints[K_NEIGHBORS] = options.neighborhood
+        self.ints[K_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
+        self.ints[K_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
+        self.ints[K_HAS_COST] = 0 if grid.cost is None else 1
+        self.floats = np.zeros(N_F, dtype=np.float64)
+        self.g = np.full(cells, INF)
+        self.rhs = np.full(cells, INF)
+        self.pos = np.zeros(cells, dtype=np.int32)
+        self.seen = np.zeros(cells, dtype=np.int32)
+        self.heap = heap_rows(INITIAL_HEAP_ROWS)
+        self.generation = 0
+        self._drop_events()
+        self.goal: Cell | None = None
+        self.started = False
+        self._fresh = True  # g, rhs and pos hold no search
+
+    def _allocate_costs(self, cost: np.ndarray) -> None:
+        rows, cols = self.shape
+        padded = np.ones((rows + 2, self.width), dtype=np.float64)
+        padded[1:-1, 1:-1] = cost
+        self.cost = padded.reshape(-1)
+
+    @property
+    def workspace_bytes(self) -> int:
+        """Bytes held: the per-cell arrays, the cost array if any, the heap as grown so far."""
+        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.seen, self.heap]
+        if self.ints[K_HAS_COST]:
+            arrays.append(self.cost)
+        return int(sum(a.nbytes for a in arrays))
+
+    def _pad(self, cell: Cell) -> int:
+        return (cell[0] + 1) * self.width + cell[1] + 1
+
+    def _mp(self):
+        return self.moves, self.cost, self.offsets, self.steps
+
+    def _st(self):
+        return self.g, self.rhs, self.pos, self.seen, self.heap
+
+    def _ev(self):
+        return self.ev_kind, self.ev_cell, self.ev_parent, self.ev_value
+
+    # ------------------------------------------------------------------ the map
+    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> None:
+        """Set ``cells`` ((K, 2), distinct, row-major) to ``blocked`` (and ``cost``); repair locally."""
+        index = (cells[:, 0] + 1) * self.width + cells[:, 1] + 1
+        if cost is not None:
+            if not self.ints[K_HAS_COST]:
+                self._allocate_costs(np.ones(self.shape))
+                self.ints[K_HAS_COST] = 1
+            self.cost[index] = cost
+        self.free[index] = ~blocked
+        # The cells within one step of a change, in row-major order, off the ring.
+        near = (index[:, None] + self._ring[None, :]).reshape(-1)
+        near = np.unique(near)
+        r = near // self.width
+        c = near - r * self.width
+        near = near[(r >= 1) & (r <= self.shape[0]) & (c >= 1) & (c <= self.shape[1])]
+        refresh_moves(self.moves, self.free, self.offsets, self.options.neighborhood, self.rule, self.width, near)
+        if self.started:
+            self._grow_heap(len(near))
+            self.ints[K_GEN] = 0
+            self.ints[K_TRACE] = 0
+            repair(self._mp(), self._st(), self.ints, self.floats, self._ev(), near)
+
+    @property
+    def _ring(self) -> np.ndarray:
+        w = self.width
+        return np.array([-w - 1, -w, -w + 1, -1, 0, 1, w - 1, w, w + 1], dtype=np.int64)
+
+    def _grow_heap(self, extra: int) -> None:
+        size = int(self.ints[K_SIZE])
+        capacity = self.heap.shape[0] - 1
+        if size + extra + ROWS_PER_EXPANSION <= capacity:
+            return
+        while size + extra + ROWS_PER_EXPANSION > capacity:
+            capacity *= 2
+        grown = heap_rows(capacity)
+        grown[1:size + 1] = self.heap[1:size + 1]
+        self.heap = grown
+
+    # ---------------------------------------------------------------- the search
+    def reset(self, goal: Cell, h_scale: float) -> None:
+        """Forget the search; the next :meth:`replan` searches afresh to ``goal``."""
+        self.goal = goal
+        self.floats[F_SCALE] = h_scale
+        self.started = False
+
+    def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
+        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal."""
+        self.reset(goal, self.min_cost)
+        return self.replan(start, trace)
+
+    def replan(self, start: Cell, trace: bool = False) -> Outcome:
+        """Repair the search for ``start`` and walk the path (see the reference's ``replan``)."""
+        ints = self.ints
+        s = self._pad(start)
+        self.generation += 1
+        if self.generation > MAX_GENERATION:
+            self.seen[:] = 0
+            self.generation = 1
+        ints[K_GEN] = self.generation
+        ints[K_EXPANDED] = 0
+        ints[K_VISITED] = 0
+        ints[K_EVENTS] = 0
+        ints[K_TRACE] = 1 if trace else 0
+        if trace and len(self.ev_kind) == 0:
+            self._resize_events(INITIAL_EVENTS)
+        if not self.started:
+            self._initialize(s)
+        elif s != ints[K_START]:
+            self.floats[F_KM] += self._h(int(ints[K_START]), s)
+            ints[K_START] = s
+        status = self._run()
+        events = self._events() if trace else None
+        expanded, visited = int(ints[K_EXPANDED]), int(ints[K_VISITED])
+        if status != FOUND or not self.g[s] < INF:
+            status = LIMIT_REACHED if status == LIMIT_REACHED else NO_PATH
+            kind = PlanStatus.LIMIT_REACHED if status == LIMIT_REACHED else PlanStatus.NO_PATH
+            return Outcome(kind, expanded=expanded, visited=visited, trace=events)
+        path, total, diagonal = walk(self._mp(), self.g, ints, s, self.cells)
+        if len(path) == 0:
+            raise RuntimeError(f"D* Lite: the walk from {start} broke off; this is a bug, please report it")
+        return Outcome(PlanStatus.FOUND, path, float(total), expanded, visited, events,
+                       length=king_length(len(path) - 1 - diagonal, diagonal))
+
+    def _h(self, a: int, b: int) -> float:
+        w = self.width
+        code = HEURISTICS[self.options.effective_heuristic].function
+        return code(abs(a // w - b // w), abs(a % w - b % w)) * float(self.floats[F_SCALE])
+
+    def _initialize(self, start: int) -> None:
+        """Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search."""
+        ints = self.ints
+        if not self._fresh:
+            self.g.fill(INF)
+            self.rhs.fill(INF)
+            size = int(ints[K_SIZE])
+            self.pos[self.heap[1:size + 1, 3]] = 0
+        ints[K_SIZE] = 0
+        ints[K_COUNTER] = 0
+        self.floats[F_KM] = 0.0
+        ints[K_START] = start
+        goal = self._pad(self.goal)
+        ints[K_GOAL] = goal
+        self.rhs[goal] = 0.0
+        self.started = True
+        self._fresh = False
+        repair(self._mp(), self._st(), ints, self.floats, self._ev(), np.array([goal], dtype=np.int64))
+
+    def _run(self) -> int:
+        limit = self.options.time_limit_s
+        if limit is None:
+            return self._step(2**62)
+        deadline = time.perf_counter() + limit
+        status = self._step(0)
+        while status == PAUSED:
+            if time.perf_counter() > deadline:
+                return LIMIT_REACHED
+            status = self._step(CHUNK_EXPANSIONS)
+        return status
+
+    def _step(self, budget: int) -> int:
+        while True:
+            status = compute_shortest_path(self._mp(), self._st(), self.ints, self.floats, self._ev(), budget)
+            if status == HEAP_FULL:
+                self._grow_heap(ROWS_PER_EXPANSION)
+            elif status == TRACE_FULL:
+                self._resize_events(2 * len(self.ev_kind))
+            else:
+                return status
+
+    # ------------------------------------------------------------------ traces
+    def _resize_events(self, n: int) -> None:
+        kept = int(self.ints[K_EVENTS])
+        for name in ("ev_kind", "ev_cell", "ev_parent", "ev_value"):
+            old = getattr(self, name)
+            new = np.empty((n,) + old.shape[1:], dtype=old.dtype)
+            new[:kept] = old[:kept]
+            setattr(self, name, new)
+
+    def _drop_events(self) -> None:
+        self.ev_kind = np.empty(0, dtype=np.uint8)
+        self.ev_cell = np.empty(0, dtype=np.int64)
+        self.ev_parent = np.empty(0, dtype=np.int64)
+        self.ev_value = np.empty((0, 3), dtype=np.float64)
+
+    def _events(self) -> SearchTrace:
+        n = int(self.ints[K_EVENTS])
+        trace = SearchTrace(self.shape, self.ev_kind[:n], self._unpad(self.ev_cell[:n]),
+                            self._unpad(self.ev_parent[:n]), self.ev_value[:n, 0], self.ev_value[:n, 1],
+                            self.ev_value[:n, 2])
+        if len(self.ev_kind) > 16 * INITIAL_EVENTS:
+            self._drop_events()
+        return trace
+
+    def _unpad(self, index: np.ndarray) -> np.ndarray:
+        out = np.column_stack([index // self.width - 1, index % self.width - 1])
+        out[index < 0] = -1
+        return out

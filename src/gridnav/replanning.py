@@ -1,0 +1,345 @@
+"""Replanning on a map that changes: :class:`ReplanningPlanner`.
+
+A robot's map changes while it drives: its sensors find obstacles, doors open,
+people walk by. :class:`ReplanningPlanner` keeps a D* Lite search
+(:mod:`gridnav.search.dstar_lite`) to one goal between plans; after
+:meth:`~ReplanningPlanner.update` or :meth:`~ReplanningPlanner.update_costs`
+it repairs only the values the change invalidated, so a plan after a small
+change costs a small fraction of a fresh one, and its cost is the optimum of
+the map as it is now.
+
+The planner owns a private copy of the map, changed only through its methods:
+the :class:`gridnav.Grid` it was built from is never modified (a ``Grid`` is
+immutable), and :attr:`~ReplanningPlanner.grid` returns a new ``Grid`` of the
+current state (built on first access after a change, then cached).
+
+>>> import numpy as np, gridnav
+>>> planner = gridnav.ReplanningPlanner(gridnav.Grid(np.zeros((5, 7), dtype=bool)), goal=(2, 6))
+>>> planner.plan((2, 0)).cost
+6.0
+>>> planner.update([(1, 3), (2, 3), (3, 3)], blocked=True)       # a wall appears
+3
+>>> result = planner.plan((2, 1))                                 # the robot moved one cell
+>>> round(result.cost, 4), result.cost == gridnav.plan(planner.grid, (2, 1), (2, 6)).cost
+(7.2426, True)
+>>> planner.update([(0, 3), (4, 3)], blocked=True)                # the wall closes
+2
+>>> planner.plan((2, 1)).status.value
+'NO_PATH'
+>>> planner.update_costs([(2, 3)], 2.0); planner.update([(2, 3)], blocked=False)   # a door opens
+1
+1
+>>> planner.plan((2, 1)).cost
+6.0
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .backends import choose_backend
+from .errors import InvalidGridError, InvalidRequestError, OutOfBoundsError
+from .grid import Cell, Grid
+from .neighborhoods import SQRT2
+from .options import DEFAULTS as D
+from .options import PlanOptions
+from .pipeline import Outcome, to_result
+from .result import PlanResult, PlanStatus
+from .trace import SearchTrace
+
+__all__ = ["ReplanningPlanner"]
+
+
+class ReplanningPlanner:
+    """Plans to one goal, again and again, while the map changes (D* Lite).
+
+    Parameters
+    ----------
+    grid : Grid
+        The map to start from; copied, never modified.
+    goal : (row, col)
+        The goal of every plan (:meth:`set_goal` changes it).
+    algorithm : str
+        A replanning algorithm of :data:`gridnav.ALGORITHMS` (one whose spec
+        is ``stateful``): ``"dstar_lite"``.
+    heuristic, neighborhood, corner_cutting, backend, max_expansions, time_limit_s
+        As for :func:`gridnav.plan`, validated by
+        :class:`gridnav.PlanOptions`. The heuristic must be admissible for the
+        neighbourhood for the plans to be optimal (not ``manhattan`` with 8
+        neighbours; see ``docs/contract.md``). The limits apply to each
+        :meth:`plan` call; a call that reaches one returns ``LIMIT_REACHED``
+        and keeps its work, so the next call goes on from there.
+
+    Costs and heuristics: ``h`` is scaled by the least entry cost of the
+    starting map. A later cost below that scale (or a blocked cell with such a
+    cost opened) would make ``h`` overestimate, so the planner then restarts its
+    search with the new least cost (counted in :attr:`restarts`); raising costs
+    never does.
+    """
+
+    def __init__(
+        self,
+        grid: Grid,
+        goal: Sequence[int],
+        *,
+        algorithm: str = "dstar_lite",
+        heuristic: str = D.heuristic,
+        neighborhood: int = D.neighborhood,
+        corner_cutting: str = D.corner_cutting,
+        backend: str = D.backend,
+        max_expansions: int | None = D.max_expansions,
+        time_limit_s: float | None = D.time_limit_s,
+    ):
+        if not isinstance(grid, Grid):
+            raise TypeError(f"grid must be a gridnav.Grid, got {type(grid).__name__}; wrap arrays with gridnav.Grid(blocked)")
+        self.options = PlanOptions(
+            algorithm=algorithm, heuristic=heuristic, neighborhood=neighborhood, corner_cutting=corner_cutting,
+            backend=backend, max_expansions=max_expansions, time_limit_s=time_limit_s,
+        )
+        self.spec = spec = self.options.spec
+        if not spec.stateful:
+            from .registry import ALGORITHMS
+
+            names = ", ".join(repr(n) for n, s in ALGORITHMS.items() if s.stateful)
+            raise InvalidRequestError(
+                f"ReplanningPlanner needs an algorithm that keeps its search between plans ({names}); "
+                f"{algorithm!r} does not: use gridnav.Planner for it"
+            )
+        spec.check(self.options, grid)
+        self.backend = choose_backend(spec, self.options.backend)
+        self._template = grid
+        self._blocked = np.array(grid.blocked, dtype=bool)
+        self._cost = None if grid.cost is None else np.array(grid.cost, dtype=np.float64)
+        self._snapshot: Grid | None = grid
+        self._impl: Any = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
+        self._h_scale = grid.min_cost
+        self.restarts = 0
+        self.goal = grid.check_cell(goal, "goal")
+        self._impl.reset(self.goal, self._h_scale)
+
+    # ------------------------------------------------------------------- state
+    @property
+    def grid(self) -> Grid:
+        """The map as it is now, as a new :class:`gridnav.Grid` (geometry and metadata of the first one)."""
+        if self._snapshot is None:
+            t = self._template
+            self._snapshot = Grid(self._blocked, self._cost, t.resolution, t.origin, unknown=t.unknown, source=t.source)
+        return self._snapshot
+
+    @property
+    def blocked(self) -> np.ndarray:
+        """A read-only view of the current blocked mask (it follows later updates; copy it to keep one)."""
+        view = self._blocked.view()
+        view.setflags(write=False)
+        return view
+
+    @property
+    def cost(self) -> np.ndarray | None:
+        """A read-only view of the current entry costs, or None while every cell costs 1."""
+        if self._cost is None:
+            return None
+        view = self._cost.view()
+        view.setflags(write=False)
+        return view
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self._blocked.shape  # type: ignore[return-value]
+
+    @property
+    def workspace_bytes(self) -> int:
+        """Bytes the engine holds for its search (the compiled engine; 0 for the reference)."""
+        return int(getattr(self._impl, "workspace_bytes", 0))
+
+    def set_goal(self, goal: Sequence[int]) -> None:
+        """Plan to ``goal`` from now on (the next plan searches afresh)."""
+        self.goal = self._template.check_cell(goal, "goal")
+        self._impl.reset(self.goal, self._h_scale)
+
+    # ------------------------------------------------------------------ queries
+    def plan(self, start: Sequence[int], *, trace: bool = False) -> PlanResult:
+        """The least-cost path from ``start`` to the goal on the current map.
+
+        The result is that of :func:`gridnav.plan` (status, path, cost, metrics),
+        with ``expanded`` and ``visited`` counting the work of this call only: 0
+        expansions when nothing changed since the last plan from the same start.
+        ``trace=True`` records this call's events (:class:`gridnav.SearchTrace`;
+        an expansion carries the values it was expanded with).
+        """
+        s = self._template.check_cell(start, "start")
+        began = time.perf_counter()
+        if self._blocked[s] or self._blocked[self.goal]:
+            status = PlanStatus.START_BLOCKED if self._blocked[s] else PlanStatus.GOAL_BLOCKED
+            outcome = Outcome(status, trace=SearchTrace.empty(self.shape) if trace else None)
+        else:
+            outcome = self._impl.replan(s, trace)
+        return to_result(outcome, time.perf_counter() - began, self.options.algorithm, self.backend)
+
+    def path_cost(self, path: np.ndarray | Sequence[Sequence[int]]) -> float:
+        """The cost of ``path`` (start to goal cells) on the current map; ``inf`` if a move is no longer legal.
+
+        Summed in path order, as the planners do, so an unchanged path costs
+        exactly what its :class:`gridnav.PlanResult` said.
+        """
+        p = np.asarray(path)
+        if p.ndim != 2 or p.shape[1] != 2 or not np.issubdtype(p.dtype, np.integer):
+            raise InvalidRequestError(f"path must be an (N, 2) integer array of (row, col) cells, got shape {p.shape}")
+        if len(p) == 0:
+            return math.inf
+        rows, cols = self.shape
+        if (p[:, 0] < 0).any() or (p[:, 0] >= rows).any() or (p[:, 1] < 0).any() or (p[:, 1] >= cols).any():
+            return math.inf
+        blocked = self._blocked
+        if blocked[p[:, 0], p[:, 1]].any():
+            return math.inf
+        d = np.diff(p, axis=0)
+        ad = np.abs(d)
+        if ((ad > 1).any() or (ad.sum(axis=1) == 0).any()
+                or (self.options.neighborhood == 4 and (ad.sum(axis=1) == 2).any())):
+            return math.inf
+        diagonal = ad.sum(axis=1) == 2
+        if diagonal.any():
+            a, dd = p[:-1][diagonal], d[diagonal]
+            side_row = ~blocked[a[:, 0] + dd[:, 0], a[:, 1]]
+            side_col = ~blocked[a[:, 0], a[:, 1] + dd[:, 1]]
+            rule = self.options.corner_cutting
+            ok = (side_row & side_col) if rule == "never" else (side_row | side_col) if rule == "one" else True
+            if not np.all(ok):
+                return math.inf
+        steps = np.where(diagonal, SQRT2, 1.0)
+        entry = 1.0 if self._cost is None else self._cost[p[1:, 0], p[1:, 1]]
+        moves = steps * entry
+        return float(np.cumsum(moves)[-1]) if len(moves) else 0.0
+
+    # ------------------------------------------------------------------ updates
+    def update(self, cells: Any, blocked: Any) -> int:
+        """Block (``blocked=True``) or free cells; return how many cells changed state.
+
+        ``cells``: an ``(N, 2)`` array of ``(row, col)`` (or one pair);
+        ``blocked``: a bool or an ``(N,)`` bool array. A cell listed twice takes
+        its last value. A cell freed on a map with costs keeps the cost it had
+        (set it first with :meth:`update_costs` if it had none that is valid).
+        """
+        cells_arr = self._cells(cells)
+        values = self._values(blocked, len(cells_arr), "blocked", bool)
+        cells_arr, values = _last_wins(cells_arr, values, self.shape[1])
+        current = self._blocked[cells_arr[:, 0], cells_arr[:, 1]]
+        changed = current != values
+        cells_arr, values = cells_arr[changed], values[changed]
+        if not len(cells_arr):
+            return 0
+        opened = cells_arr[~values]
+        if self._cost is not None and len(opened):
+            entry = self._cost[opened[:, 0], opened[:, 1]]
+            bad = ~(np.isfinite(entry) & (entry > 0))
+            if bad.any():
+                r, c = opened[np.flatnonzero(bad)[0]]
+                raise InvalidGridError(
+                    f"cell ({r}, {c}) has cost {float(entry[bad][0])!r} and cannot be freed; "
+                    "give it a cost > 0 first with update_costs()"
+                )
+        self._blocked[cells_arr[:, 0], cells_arr[:, 1]] = values
+        self._snapshot = None
+        self._impl.change(cells_arr, values, None)
+        if self._cost is not None and len(opened):
+            self._lower_scale(self._cost[opened[:, 0], opened[:, 1]].min())
+        return int(len(cells_arr))
+
+    def update_costs(self, cells: Any, costs: Any) -> int:
+        """Set the entry cost of cells (finite, > 0); return how many cells changed cost.
+
+        ``costs``: a number or an ``(N,)`` array. Blocked cells keep their cost
+        for when they are freed. A map without costs gets a cost array (1
+        everywhere else) on the first call.
+        """
+        cells_arr = self._cells(cells)
+        values = self._values(costs, len(cells_arr), "costs", float)
+        bad = ~(np.isfinite(values) & (values > 0))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            r, c = cells_arr[i]
+            raise InvalidRequestError(
+                f"costs[{i}] = {float(values[i])!r} for cell ({r}, {c}) must be finite and > 0; "
+                "block the cell with update(cells, blocked=True) instead"
+            )
+        cells_arr, values = _last_wins(cells_arr, values, self.shape[1])
+        current = 1.0 if self._cost is None else self._cost[cells_arr[:, 0], cells_arr[:, 1]]
+        changed = current != values
+        cells_arr, values = cells_arr[changed], values[changed]
+        if not len(cells_arr):
+            return 0
+        if self._cost is None:
+            self._cost = np.ones(self.shape, dtype=np.float64)
+        self._cost[cells_arr[:, 0], cells_arr[:, 1]] = values
+        self._snapshot = None
+        self._impl.change(cells_arr, self._blocked[cells_arr[:, 0], cells_arr[:, 1]], values)
+        free = ~self._blocked[cells_arr[:, 0], cells_arr[:, 1]]
+        if free.any():
+            self._lower_scale(values[free].min())
+        return int(len(cells_arr))
+
+    def _lower_scale(self, least: float) -> None:
+        if least < self._h_scale:
+            self._h_scale = float(least)
+            self.restarts += 1
+            self._impl.reset(self.goal, self._h_scale)
+
+    def _cells(self, cells: Any) -> np.ndarray:
+        arr = np.asarray(cells)
+        if arr.ndim == 1 and arr.shape == (2,):
+            arr = arr.reshape(1, 2)
+        if arr.size == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        if arr.ndim != 2 or arr.shape[1] != 2 or arr.dtype == np.bool_ or not np.issubdtype(arr.dtype, np.integer):
+            raise InvalidRequestError(
+                f"cells must be an (N, 2) array of integer (row, col) pairs, got {_describe(arr)}"
+            )
+        arr = arr.astype(np.int64)
+        rows, cols = self.shape
+        off = (arr[:, 0] < 0) | (arr[:, 0] >= rows) | (arr[:, 1] < 0) | (arr[:, 1] >= cols)
+        if off.any():
+            i = int(np.flatnonzero(off)[0])
+            raise OutOfBoundsError(
+                f"cells[{i}] ({arr[i, 0]}, {arr[i, 1]}) is outside the {rows}x{cols} grid "
+                f"(rows 0..{rows - 1}, cols 0..{cols - 1})"
+            )
+        return arr
+
+    @staticmethod
+    def _values(values: Any, n: int, name: str, kind: type) -> np.ndarray:
+        arr = np.asarray(values)
+        if kind is bool:
+            ok = arr.dtype == np.bool_
+            what = "a bool or an (N,) bool array (True = blocked)"
+        else:
+            ok = arr.dtype != np.bool_ and (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating))
+            what = "a number or an (N,) array of numbers"
+        if not ok or arr.ndim > 1 or (arr.ndim == 1 and len(arr) != n):
+            raise InvalidRequestError(f"{name} must be {what} matching the {n} cells, got {_describe(arr)}")
+        return np.broadcast_to(arr, (n,)).astype(np.float64 if kind is float else bool)
+
+    def __repr__(self) -> str:
+        o = self.options
+        return (
+            f"ReplanningPlanner({self.grid!r}, goal={self.goal}, algorithm={o.algorithm!r}, heuristic={o.heuristic!r}, "
+            f"neighborhood={o.neighborhood}, corner_cutting={o.corner_cutting!r}, backend={self.backend!r})"
+        )
+
+
+def _describe(arr: np.ndarray) -> str:
+    return f"shape {arr.shape} of dtype {arr.dtype}"
+
+
+def _last_wins(cells: np.ndarray, values: np.ndarray, cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct cells in row-major order, each with the last value given for it."""
+    flat = cells[:, 0] * cols + cells[:, 1]
+    # np.unique keeps the first occurrence: look at the reversed list, so that is the last one given.
+    _, first_of_reversed = np.unique(flat[::-1], return_index=True)
+    keep = len(flat) - 1 - first_of_reversed
+    return cells[keep], values[keep]

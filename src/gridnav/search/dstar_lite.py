@@ -1,0 +1,344 @@
+"""D* Lite: incremental replanning on a changing map, the reference implementation.
+
+D* Lite (S. Koenig and M. Likhachev, "D* Lite", AAAI 2002; "Fast Replanning
+for Navigation in Unknown Terrain", IEEE Transactions on Robotics 21(3), 2005)
+searches *from the goal*, so the values it keeps, ``g(s)`` = the cost from
+``s`` to the goal, stay valid while the robot moves, and a change of the map
+repairs only the values it invalidates. This is the optimized version of the
+paper's Figure 4 (the key modifier ``km`` instead of re-sorting the open list
+when the robot moves), on gridnav's move rules:
+
+* ``Succ(s)`` = the legal moves out of ``s`` (:func:`._common.legal_moves`:
+  target free, corner rule); a move into ``v`` costs ``step * cost[v]``.
+  Legality is symmetric (the same two cells and side cells), so ``Pred(s)`` is
+  the same set of cells, and the move from a predecessor ``p`` into ``s``
+  costs ``step * cost[s]``.
+* ``rhs(s) = min over s' in Succ(s) of c(s, s') + g(s')`` (0 at the goal). A
+  cell is *consistent* when ``g(s) == rhs(s)``; the open list ``U`` holds
+  exactly the inconsistent cells.
+* A cell's key is ``(min(g, rhs) + h(s_last, s) + km, min(g, rhs))``, both
+  quantised like every priority of gridnav (:mod:`gridnav.tiebreak`), ordered
+  lexicographically, then by insertion number (every insertion and every key
+  change takes the next one). ``h(a, b)`` is the options' heuristic of the
+  offsets times the heuristic scale (the least entry cost).
+
+:meth:`DStarLite.replan` runs *ComputeShortestPath* until the start is
+consistent and the open list's top key is not below the start's key, then
+walks from the start to the goal, each step to the successor with the least
+``c(s, s') + g(s')`` (quantised; ties to the first in neighbour order). Two
+deliberate details, shared by the compiled kernel:
+
+* the loop goes on while ``g(start) != rhs(start)`` (the paper's Figure 3
+  test; Figure 4 tests only ``rhs > g``): the start is always made consistent,
+  so the path's cost is ``g(start)``, and a start equal to the goal is
+  expanded once, as in every other algorithm;
+* the start's first key component gets a slack of ``2**-28`` relative plus two
+  quanta: sums of the same steps taken in another order differ in their last
+  bits, and a cell on the shortest path whose key came out a few quanta above
+  the start's would otherwise stay inconsistent and break the walk. Cells in
+  the slack are processed in key order like any other, so this only adds the
+  few expansions of near-ties.
+
+A map change (:meth:`DStarLite.change`) recomputes ``rhs`` of every cell in the
+3x3 neighbourhood of each changed cell (the only cells whose outgoing moves or
+move costs changed: a cell's own moves, the moves into it, and the diagonals
+it is a side cell of) and calls *UpdateVertex* on each, in row-major order.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+
+import numpy as np
+
+from ..grid import Cell, Grid
+from ..heuristics import HEURISTICS
+from ..neighborhoods import neighbor_offsets
+from ..options import PlanOptions
+from ..pipeline import Outcome
+from ..result import PlanStatus
+from ..tiebreak import priority_key
+from ..trace import EXPAND, OPEN, UPDATE, SearchTrace
+from ._common import NO_PARENT, legal_moves
+
+__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY"]
+
+INF = math.inf
+# The start's first key component is raised by this much before the termination test (see above).
+SLACK_RELATIVE = 2.0**-28
+SLACK_QUANTA = 2
+# The key of an infinite value (a start no path reaches yet): above every finite key.
+INF_KEY = 2**62
+
+
+def quantised(value: float) -> int:
+    """:func:`gridnav.tiebreak.priority_key`, with infinity mapped to :data:`INF_KEY`."""
+    return INF_KEY if value == INF else priority_key(value)
+
+
+class DStarLite:
+    """D* Lite on a private, changeable copy of one grid (see the module docstring).
+
+    ``search(start, goal, trace)`` is a one-shot plan (a fresh search from the
+    goal), which is how the registry's ``plan(..., algorithm="dstar_lite")``
+    runs it. A replanner (:class:`gridnav.ReplanningPlanner`) calls
+    :meth:`reset` once per goal, :meth:`change` for every map update and
+    :meth:`replan` for every start; the map stays this object's own.
+    """
+
+    def __init__(self, grid: Grid, options: PlanOptions):
+        self.shape = grid.shape
+        self.blocked = np.array(grid.blocked, dtype=bool)
+        self.cost = None if grid.cost is None else np.array(grid.cost, dtype=np.float64)
+        self.offsets = neighbor_offsets(options.neighborhood)
+        self.rule = options.corner_cutting
+        self.estimate = HEURISTICS[options.effective_heuristic].function
+        self.max_expansions = options.max_expansions
+        self.time_limit_s = options.time_limit_s
+        self.min_cost = grid.min_cost
+        self.goal: Cell | None = None
+        self.started = False
+        self._seen: set[Cell] | None = None
+        self._recorder: _Events | None = None
+
+    # ------------------------------------------------------------------ the map
+    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> None:
+        """Set ``cells`` ((K, 2), distinct, row-major order) to ``blocked`` and, if given, ``cost``.
+
+        Then repair the search: ``rhs`` and the open list of every cell within
+        one step of a changed cell, in row-major order.
+        """
+        if cost is not None and self.cost is None:
+            self.cost = np.ones(self.shape, dtype=np.float64)
+        for (r, c), b, i in zip(cells.tolist(), blocked.tolist(), range(len(cells))):
+            self.blocked[r, c] = b
+            if cost is not None:
+                self.cost[r, c] = cost[i]
+        if not self.started:
+            return
+        rows, cols = self.shape
+        near = sorted({(r + dr, c + dc) for r, c in cells.tolist() for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+                       if 0 <= r + dr < rows and 0 <= c + dc < cols})
+        for s in near:
+            if s != self.goal:
+                self.rhs[s] = self._best(s)
+            self._update_vertex(s)
+
+    # --------------------------------------------------------------- the search
+    def reset(self, goal: Cell, h_scale: float) -> None:
+        """Forget the search; the next :meth:`replan` searches afresh to ``goal``, ``h`` scaled by ``h_scale``."""
+        self.goal = goal
+        self.h_scale = h_scale
+        self.started = False
+
+    def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
+        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal."""
+        self.reset(goal, self.min_cost)
+        return self.replan(start, trace)
+
+    def replan(self, start: Cell, trace: bool = False) -> Outcome:
+        """Repair the search for ``start`` (free, in bounds) and walk the path to the goal.
+
+        ``expanded`` counts the expansions of this call (a cell whose cost
+        went up may be expanded twice: once to raise it, once to lower it);
+        ``visited`` the distinct cells that entered the open list during it.
+        """
+        goal = self.goal
+        self._seen = set()
+        self._recorder = _Events() if trace else None
+        if not self.started:
+            # Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search.
+            self.g = np.full(self.shape, INF)
+            self.rhs = np.full(self.shape, INF)
+            self.entry: dict[Cell, tuple[int, int, int]] = {}  # cell -> its live (k1, k2, insertion)
+            self.heap: list[tuple[int, int, int, Cell]] = []   # with stale rows, skipped when on top
+            self.counter = 0
+            self.km = 0.0
+            self.last = start
+            self.started = True
+            self.rhs[goal] = 0.0
+            self._update_vertex(goal)
+        elif start != self.last:
+            # The robot moved: the keys in U were lower bounds for the old start; km keeps them so.
+            self.km += self._h(self.last, start)
+            self.last = start
+        try:
+            status, expanded = self._compute_shortest_path(start)
+            found = status is PlanStatus.FOUND and self.g[start] < INF
+            path, cost = self._walk(start) if found else (None, math.nan)
+            events = self._recorder.finish(self.shape) if self._recorder else None
+            visited = len(self._seen)
+        finally:
+            self._seen, self._recorder = None, None
+        if status is PlanStatus.FOUND and not found:
+            status = PlanStatus.NO_PATH
+        return Outcome(status, path, cost, expanded, visited, events)
+
+    # ---------------------------------------------------------------- the steps
+    def _h(self, a: Cell, b: Cell) -> float:
+        return self.estimate(abs(a[0] - b[0]), abs(a[1] - b[1])) * self.h_scale
+
+    def _entry_cost(self, v: Cell) -> float:
+        return 1.0 if self.cost is None else float(self.cost[v])
+
+    def _moves(self, s: Cell):
+        """Succ(s), which is also Pred(s): ``(cell, step)`` in neighbour order; none from a blocked cell."""
+        if self.blocked[s]:
+            return ()
+        return legal_moves(self.blocked, s, self.offsets, self.rule)
+
+    def _best(self, s: Cell) -> float:
+        """``min over s' in Succ(s) of c(s, s') + g(s')``."""
+        best = INF
+        for v, step in self._moves(s):
+            value = self.g[v] + step * self._entry_cost(v)
+            if value < best:
+                best = value
+        return best
+
+    def _best_successor(self, s: Cell) -> Cell:
+        """The successor the walk would take from ``s`` (the parent of trace events); none: (-1, -1)."""
+        best, best_key = NO_PARENT, INF_KEY
+        for v, step in self._moves(s):
+            if self.g[v] < INF:
+                k = priority_key(step * self._entry_cost(v) + self.g[v])
+                if k < best_key:
+                    best, best_key = v, k
+        return best
+
+    def _key(self, s: Cell) -> tuple[int, int]:
+        m = min(self.g[s], self.rhs[s])
+        if m == INF:
+            return INF_KEY, INF_KEY
+        return priority_key(m + self._h(self.last, s) + self.km), priority_key(m)
+
+    def _push(self, s: Cell, key: tuple[int, int], kind: int) -> None:
+        order = self.counter
+        self.counter += 1
+        self.entry[s] = (key[0], key[1], order)
+        heapq.heappush(self.heap, (key[0], key[1], order, s))
+        if self._seen is not None and kind == OPEN:
+            self._seen.add(s)
+        if self._recorder is not None:
+            self._record(kind, s)
+
+    def _record(self, kind: int, s: Cell) -> None:
+        m = min(self.g[s], self.rhs[s])
+        h = self._h(self.last, s)
+        self._recorder.add(kind, s, self._best_successor(s), m, h, m + h)
+
+    def _update_vertex(self, s: Cell) -> None:
+        """UpdateVertex(s): U holds s, with its current key, exactly when s is inconsistent."""
+        if self.g[s] != self.rhs[s]:
+            key = self._key(s)
+            live = self.entry.get(s)
+            if live is None:
+                self._push(s, key, OPEN)
+            elif live[:2] != key:
+                self._push(s, key, UPDATE)
+        elif s in self.entry:
+            del self.entry[s]
+
+    def _top(self) -> tuple[int, int, int, Cell] | None:
+        heap = self.heap
+        while heap and self.entry.get(heap[0][3]) != heap[0][:3]:
+            heapq.heappop(heap)  # a stale row: the cell left U or got a newer key
+        return heap[0] if heap else None
+
+    def _threshold(self, start: Cell) -> tuple[int, int]:
+        """The start's key with the slack of the module docstring on its first component."""
+        m = min(self.g[start], self.rhs[start])
+        if m == INF:
+            return INF_KEY, INF_KEY
+        k1 = m + self._h(self.last, start) + self.km
+        return priority_key(k1) + priority_key(k1 * SLACK_RELATIVE) + SLACK_QUANTA, priority_key(m)
+
+    def _compute_shortest_path(self, start: Cell) -> tuple[PlanStatus, int]:
+        g, rhs, goal = self.g, self.rhs, self.goal
+        max_expansions = self.max_expansions
+        deadline = None if self.time_limit_s is None else time.perf_counter() + self.time_limit_s
+        expanded = 0
+        while True:
+            # 1) Stop once the start is consistent and no key in U is below its key.
+            top = self._top()
+            if top is None or (top[:2] >= self._threshold(start) and g[start] == rhs[start]):
+                return PlanStatus.FOUND, expanded  # FOUND if g(start) is finite (the caller checks)
+            if max_expansions is not None and expanded >= max_expansions:
+                return PlanStatus.LIMIT_REACHED, expanded
+            if deadline is not None and time.perf_counter() > deadline:
+                return PlanStatus.LIMIT_REACHED, expanded
+            # 2) A key computed before the robot moved is a lower bound: refresh it and look again.
+            u = top[3]
+            k_new = self._key(u)
+            if top[:2] < k_new:
+                self._push(u, k_new, UPDATE)
+                continue
+            expanded += 1
+            if self._recorder is not None:
+                self._record(EXPAND, u)
+            c_u = self._entry_cost(u)
+            if g[u] > rhs[u]:
+                # 3) Overconsistent: u's cost to the goal is now known; its predecessors may improve.
+                g[u] = rhs[u]
+                del self.entry[u]
+                for s, step in self._moves(u):
+                    if s != goal:
+                        value = g[u] + step * c_u
+                        if value < rhs[s]:
+                            rhs[s] = value
+                            self._update_vertex(s)
+            else:
+                # 4) Underconsistent: u's cost went up. Forget it; predecessors that relied on it
+                #    look again, and u itself goes back into U to be lowered to its new cost.
+                g_old = g[u]
+                g[u] = INF
+                for s, step in self._moves(u):
+                    if s != goal and rhs[s] == g_old + step * c_u:
+                        rhs[s] = self._best(s)
+                        self._update_vertex(s)
+                self._update_vertex(u)
+
+    def _walk(self, start: Cell) -> tuple[np.ndarray, float]:
+        """Start -> goal, each step to the successor with the least quantised ``c + g``; the path's cost."""
+        s, goal = start, self.goal
+        path = [s]
+        total = 0.0
+        limit = self.blocked.size
+        while s != goal:
+            best, best_key, best_c = None, INF_KEY, 0.0
+            for v, step in self._moves(s):
+                if self.g[v] < INF:
+                    c = step * self._entry_cost(v)
+                    k = priority_key(c + self.g[v])
+                    if k < best_key:
+                        best, best_key, best_c = v, k, c
+            if best is None or len(path) > limit:
+                raise RuntimeError(f"D* Lite: the walk from {start} broke off at {s}; this is a bug, please report it")
+            s = best
+            total = total + best_c
+            path.append(s)
+        return np.array(path, dtype=np.int64).reshape(-1, 2), total
+
+
+class _Events:
+    """Trace events with their values as recorded (expansions carry their own values: a cell may
+    be expanded in a later call than the one that put it in the open list)."""
+
+    def __init__(self) -> None:
+        self.kind: list[int] = []
+        self.cells: list[Cell] = []
+        self.parents: list[Cell] = []
+        self.values: list[tuple[float, float, float]] = []
+
+    def add(self, kind: int, cell: Cell, parent: Cell, g: float, h: float, f: float) -> None:
+        self.kind.append(kind)
+        self.cells.append(cell)
+        self.parents.append(parent)
+        self.values.append((g, h, f))
+
+    def finish(self, shape: tuple[int, int]) -> SearchTrace:
+        values = np.array(self.values, dtype=np.float64).reshape(-1, 3)
+        return SearchTrace(shape, np.array(self.kind, dtype=np.uint8), np.array(self.cells).reshape(-1, 2),
+                           np.array(self.parents).reshape(-1, 2), values[:, 0], values[:, 1], values[:, 2])
