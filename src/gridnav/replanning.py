@@ -46,6 +46,7 @@ import numpy as np
 from .backends import choose_backend
 from .errors import InvalidGridError, InvalidRequestError, OutOfBoundsError
 from .grid import Cell, Grid
+from .heuristics import HEURISTICS
 from .neighborhoods import SQRT2
 from .options import DEFAULTS as D
 from .options import PlanOptions
@@ -70,9 +71,9 @@ class ReplanningPlanner:
         is ``stateful``): ``"dstar_lite"``.
     heuristic, neighborhood, corner_cutting, backend, max_expansions, time_limit_s
         As for :func:`gridnav.plan`, validated by
-        :class:`gridnav.PlanOptions`. The heuristic must be admissible for the
-        neighbourhood for the plans to be optimal (not ``manhattan`` with 8
-        neighbours; see ``docs/contract.md``). The limits apply to each
+        :class:`gridnav.PlanOptions`. The heuristic must be consistent for the
+        neighbourhood (D* Lite's repairs rely on it): ``manhattan`` with 8
+        neighbours is refused (see ``docs/contract.md``). The limits apply to each
         :meth:`plan` call; a call that reaches one returns ``LIMIT_REACHED``
         and keeps its work, so the next call goes on from there.
 
@@ -112,6 +113,12 @@ class ReplanningPlanner:
                 f"{algorithm!r} does not: use gridnav.Planner for it"
             )
         spec.check(self.options, grid)
+        info = HEURISTICS[self.options.effective_heuristic]
+        if not info.consistent[self.options.neighborhood]:
+            raise InvalidRequestError(
+                f"ReplanningPlanner needs a heuristic that is consistent with {self.options.neighborhood} neighbours, "
+                f"and {info.name!r} is not (see the heuristic table of docs/contract.md); use 'octile'"
+            )
         self.backend = choose_backend(spec, self.options.backend)
         self._template = grid
         self._blocked = np.array(grid.blocked, dtype=bool)

@@ -14,8 +14,6 @@ restated for flat arrays (the padded layout of :mod:`gridnav._kernels.engine`):
   in place and a cell is removed from the middle. Any exact priority queue on
   the same strict order pops the same sequence, so this pops what the
   reference's heap with stale rows pops.
-* ``seen[i] == gen``: cell ``i`` entered ``U`` during the current plan call
-  (the ``visited`` count), a generation stamp as in the other kernels.
 
 A search state lives in its arrays (``ints`` holds the counters, the heap
 size and the insertion counter; ``floats`` the key modifier ``km``), so a
@@ -39,7 +37,7 @@ from ..result import PlanStatus
 from ..search.dstar_lite import INF_KEY, SLACK_QUANTA, SLACK_RELATIVE
 from ..trace import SearchTrace
 from ._jit import njit
-from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, MAX_GENERATION, flat_offsets, legal_move_map
+from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, flat_offsets, legal_move_map
 from .events import record
 from .heap import ROOT, before, heap_rows, pop, push, sift_up
 from .keys import estimate, key
@@ -58,9 +56,9 @@ K_HEURISTIC = 4       # heuristic code
 K_HAS_COST = 5        # 1: the cost array holds entry costs
 K_MAX_EXPANSIONS = 6  # -1: no limit (per plan call)
 K_TRACE = 7           # 1: record events
-K_GEN = 8             # generation of this plan call (0: not counting, during a map change)
+K_COUNTING = 8        # 1 in a plan call: entries into U count as visited (0 during a map change)
 K_EXPANDED = 9        # expansions in this plan call
-K_VISITED = 10        # distinct cells that entered U in this plan call
+K_VISITED = 10        # entries into U in this plan call
 K_COUNTER = 11        # insertion numbers handed out so far
 K_SIZE = 12           # rows in the heap
 K_EVENTS = 13         # trace events recorded in this plan call
@@ -75,8 +73,8 @@ INF = np.inf
 ROWS_PER_EXPANSION = 10
 EVENTS_PER_STEP = 10
 INITIAL_HEAP_ROWS = 1024
-# moves, free, g, rhs, pos, seen (the cost array adds 8 when the map has costs).
-BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4 + 4
+# moves, free, g, rhs, pos (the cost array adds 8 when the map has costs).
+BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4
 
 
 # ------------------------------------------------------------------------ the legal-move bytes
@@ -207,7 +205,7 @@ def _record(mp, st, ints, floats, ev, kind, s):
 @njit(cache=True)
 def _update_vertex(mp, st, ints, floats, ev, s):
     """UpdateVertex(s): U holds s, with its current key, exactly when s is inconsistent."""
-    g, rhs, pos, seen, heap = st
+    g, rhs, pos, heap = st
     gs = g[s]
     rs = rhs[s]
     i = pos[s]
@@ -218,10 +216,7 @@ def _update_vertex(mp, st, ints, floats, ev, s):
         if i == 0:
             ints[K_SIZE] = push(heap, pos, ints[K_SIZE], k1, k2, ints[K_COUNTER], s)
             ints[K_COUNTER] += 1
-            gen = ints[K_GEN]
-            if gen != 0 and seen[s] != gen:
-                seen[s] = gen
-                ints[K_VISITED] += 1
+            ints[K_VISITED] += ints[K_COUNTING]
             if ints[K_TRACE]:
                 _record(mp, st, ints, floats, ev, EV_OPEN, s)
         elif k1 != heap[i, 0] or k2 != heap[i, 1]:
@@ -254,7 +249,7 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
     ``PAUSED`` (``budget`` expansions done), ``HEAP_FULL`` or ``TRACE_FULL``.
     """
     moves, cost, offsets, steps = mp
-    g, rhs, pos, seen, heap = st
+    g, rhs, pos, heap = st
     start = ints[K_START]
     goal = ints[K_GOAL]
     n_nbrs = ints[K_NEIGHBORS]
@@ -427,9 +422,7 @@ class DStarLiteKernel:
         self.g = np.full(cells, INF)
         self.rhs = np.full(cells, INF)
         self.pos = np.zeros(cells, dtype=np.int32)
-        self.seen = np.zeros(cells, dtype=np.int32)
         self.heap = heap_rows(INITIAL_HEAP_ROWS)
-        self.generation = 0
         self._drop_events()
         self.goal: Cell | None = None
         self.started = False
@@ -444,7 +437,7 @@ class DStarLiteKernel:
     @property
     def workspace_bytes(self) -> int:
         """Bytes held: the per-cell arrays, the cost array if any, the heap as grown so far."""
-        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.seen, self.heap]
+        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.heap]
         if self.ints[K_HAS_COST]:
             arrays.append(self.cost)
         return int(sum(a.nbytes for a in arrays))
@@ -456,7 +449,7 @@ class DStarLiteKernel:
         return self.moves, self.cost, self.offsets, self.steps
 
     def _st(self):
-        return self.g, self.rhs, self.pos, self.seen, self.heap
+        return self.g, self.rhs, self.pos, self.heap
 
     def _ev(self):
         return self.ev_kind, self.ev_cell, self.ev_parent, self.ev_value
@@ -480,7 +473,7 @@ class DStarLiteKernel:
         refresh_moves(self.moves, self.free, self.offsets, self.options.neighborhood, self.rule, self.width, near)
         if self.started:
             self._grow_heap(len(near))
-            self.ints[K_GEN] = 0
+            self.ints[K_COUNTING] = 0
             self.ints[K_TRACE] = 0
             repair(self._mp(), self._st(), self.ints, self.floats, self._ev(), near)
 
@@ -516,11 +509,7 @@ class DStarLiteKernel:
         """Repair the search for ``start`` and walk the path (see the reference's ``replan``)."""
         ints = self.ints
         s = self._pad(start)
-        self.generation += 1
-        if self.generation > MAX_GENERATION:
-            self.seen[:] = 0
-            self.generation = 1
-        ints[K_GEN] = self.generation
+        ints[K_COUNTING] = 1
         ints[K_EXPANDED] = 0
         ints[K_VISITED] = 0
         ints[K_EVENTS] = 0

@@ -100,7 +100,7 @@ class DStarLite:
         self.min_cost = grid.min_cost
         self.goal: Cell | None = None
         self.started = False
-        self._seen: set[Cell] | None = None
+        self._visited: int | None = None  # entries into U, counted during a plan call
         self._recorder: _Events | None = None
 
     # ------------------------------------------------------------------ the map
@@ -143,10 +143,12 @@ class DStarLite:
 
         ``expanded`` counts the expansions of this call (a cell whose cost
         went up may be expanded twice: once to raise it, once to lower it);
-        ``visited`` the distinct cells that entered the open list during it.
+        ``visited`` the entries into the open list during it (a cell that
+        leaves it and comes back counts again; in a fresh search with a
+        consistent heuristic no cell comes back, so that is the distinct cells).
         """
         goal = self.goal
-        self._seen = set()
+        self._visited = 0
         self._recorder = _Events() if trace else None
         if not self.started:
             # Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search.
@@ -169,9 +171,9 @@ class DStarLite:
             found = status is PlanStatus.FOUND and self.g[start] < INF
             path, cost = self._walk(start) if found else (None, math.nan)
             events = self._recorder.finish(self.shape) if self._recorder else None
-            visited = len(self._seen)
+            visited = self._visited
         finally:
-            self._seen, self._recorder = None, None
+            self._visited, self._recorder = None, None
         if status is PlanStatus.FOUND and not found:
             status = PlanStatus.NO_PATH
         return Outcome(status, path, cost, expanded, visited, events)
@@ -219,8 +221,8 @@ class DStarLite:
         self.counter += 1
         self.entry[s] = (key[0], key[1], order)
         heapq.heappush(self.heap, (key[0], key[1], order, s))
-        if self._seen is not None and kind == OPEN:
-            self._seen.add(s)
+        if self._visited is not None and kind == OPEN:
+            self._visited += 1
         if self._recorder is not None:
             self._record(kind, s)
 
