@@ -430,3 +430,25 @@ def test_the_drive_checks_catch_a_repair_that_forgets_a_cell(monkeypatch):
     d.block([(2, 3), (3, 3), (4, 3)], True)
     with pytest.raises((AssertionError, RuntimeError)):  # a wrong plan, or the walk breaking off
         d.check()
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_change_over_much_of_the_searched_region_restarts_the_search(backend):
+    rng = np.random.default_rng(21)
+    blocked = _cleared(rng.random((120, 120)) < 0.2, (0, 0), (119, 119))
+    d = Drive(blocked, None, dict(neighborhood=8, heuristic="octile", corner_cutting="never"), (119, 119), (0, 0),
+              backends=[backend])
+    d.check()
+    planner = d.planners[0]
+    d.block([(60, 60), (61, 61), (62, 62)], True)  # small: repaired
+    d.check()
+    assert planner.restarts == 0
+    flip = np.argwhere(rng.random((120, 120)) < 0.1)
+    flip = flip[~(((flip == (0, 0)).all(axis=1)) | ((flip == (119, 119)).all(axis=1)))]
+    d.block(flip, ~d.blocked[flip[:, 0], flip[:, 1]])  # 10 % of the map: searched afresh
+    assert planner.restarts == 1
+    d.check()
+    d.start = tuple(int(v) for v in d.path[5])
+    d.block([tuple(int(v) for v in d.path[9])], True)  # and repaired again after that
+    d.check()
+    assert planner.restarts == 1

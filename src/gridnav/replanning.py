@@ -77,11 +77,13 @@ class ReplanningPlanner:
         :meth:`plan` call; a call that reaches one returns ``LIMIT_REACHED``
         and keeps its work, so the next call goes on from there.
 
-    Costs and heuristics: ``h`` is scaled by the least entry cost of the
-    starting map. A later cost below that scale (or a blocked cell with such a
-    cost opened) would make ``h`` overestimate, so the planner then restarts its
-    search with the new least cost (counted in :attr:`restarts`); raising costs
-    never does.
+    Restarts (counted in :attr:`restarts`): a change that reaches much of
+    the region searched so far is cheaper to plan afresh than to repair, so the
+    next plan then searches anew (the rule is in
+    :mod:`gridnav.search.dstar_lite`). And ``h`` is scaled by the least entry
+    cost of the starting map: a later cost below that scale (or a blocked cell
+    with such a cost opened) would make ``h`` overestimate, so the search also
+    restarts, with the new least cost as its scale; raising costs never does.
     """
 
     def __init__(
@@ -253,9 +255,10 @@ class ReplanningPlanner:
                 )
         self._blocked[cells_arr[:, 0], cells_arr[:, 1]] = values
         self._snapshot = None
-        self._impl.change(cells_arr, values, None)
+        restarted = bool(self._impl.change(cells_arr, values, None))
         if self._cost is not None and len(opened):
-            self._lower_scale(self._cost[opened[:, 0], opened[:, 1]].min())
+            restarted |= self._lower_scale(self._cost[opened[:, 0], opened[:, 1]].min())
+        self.restarts += restarted
         return int(len(cells_arr))
 
     def update_costs(self, cells: Any, costs: Any) -> int:
@@ -285,17 +288,19 @@ class ReplanningPlanner:
             self._cost = np.ones(self.shape, dtype=np.float64)
         self._cost[cells_arr[:, 0], cells_arr[:, 1]] = values
         self._snapshot = None
-        self._impl.change(cells_arr, self._blocked[cells_arr[:, 0], cells_arr[:, 1]], values)
+        restarted = bool(self._impl.change(cells_arr, self._blocked[cells_arr[:, 0], cells_arr[:, 1]], values))
         free = ~self._blocked[cells_arr[:, 0], cells_arr[:, 1]]
         if free.any():
-            self._lower_scale(values[free].min())
+            restarted |= self._lower_scale(values[free].min())
+        self.restarts += restarted
         return int(len(cells_arr))
 
-    def _lower_scale(self, least: float) -> None:
-        if least < self._h_scale:
-            self._h_scale = float(least)
-            self.restarts += 1
-            self._impl.reset(self.goal, self._h_scale)
+    def _lower_scale(self, least: float) -> bool:
+        if least >= self._h_scale:
+            return False
+        self._h_scale = float(least)
+        self._impl.reset(self.goal, self._h_scale)
+        return True
 
     def _cells(self, cells: Any) -> np.ndarray:
         arr = np.asarray(cells)
@@ -346,6 +351,8 @@ def _describe(arr: np.ndarray) -> str:
 def _last_wins(cells: np.ndarray, values: np.ndarray, cols: int) -> tuple[np.ndarray, np.ndarray]:
     """Distinct cells in row-major order, each with the last value given for it."""
     flat = cells[:, 0] * cols + cells[:, 1]
+    if len(flat) < 2 or bool(np.all(flat[1:] > flat[:-1])):  # already distinct and in order (np.argwhere)
+        return cells, values
     # np.unique keeps the first occurrence: look at the reversed list, so that is the last one given.
     _, first_of_reversed = np.unique(flat[::-1], return_index=True)
     keep = len(flat) - 1 - first_of_reversed

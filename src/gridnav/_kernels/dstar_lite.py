@@ -30,11 +30,11 @@ import numpy as np
 from ..geometry import king_length
 from ..grid import Cell, Grid
 from ..heuristics import HEURISTICS
-from ..neighborhoods import CORNER_RULES
+from ..neighborhoods import OFFSETS, diagonal_allowed, neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..search.dstar_lite import INF_KEY, SLACK_QUANTA, SLACK_RELATIVE
+from ..search.dstar_lite import INF_KEY, RESTART_CELLS, RESTART_FRACTION, SLACK_QUANTA, SLACK_RELATIVE
 from ..trace import SearchTrace
 from ._jit import njit
 from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, flat_offsets, legal_move_map
@@ -45,7 +45,7 @@ from .layout import (
     EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
 )
 
-__all__ = ["DStarLiteKernel", "refresh_moves", "compute_shortest_path", "repair", "walk", "BYTES_PER_CELL"]
+__all__ = ["DStarLiteKernel", "move_table", "near_cells", "refresh_moves", "compute_shortest_path", "repair", "walk", "BYTES_PER_CELL"]
 
 # --- ``ints`` (int64) --------------------------------------------------------------------
 K_START = 0           # padded index of the last start: the keys in U are relative to it
@@ -73,34 +73,88 @@ INF = np.inf
 ROWS_PER_EXPANSION = 10
 EVENTS_PER_STEP = 10
 INITIAL_HEAP_ROWS = 1024
-# moves, free, g, rhs, pos (the cost array adds 8 when the map has costs).
-BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4
+# moves, free, g, rhs, pos, mark (the cost array adds 8 when the map has costs).
+BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4 + 1
 
 
 # ------------------------------------------------------------------------ the legal-move bytes
+def move_table(neighborhood: int, corner_cutting: str) -> np.ndarray:
+    """``table[p]``: the legal-move byte of a free cell whose 8 neighbours are free as the bits of ``p`` say.
+
+    Bit ``k`` of ``p`` is neighbour ``k`` of :data:`gridnav.neighborhoods.OFFSETS`
+    (all eight); bit ``k`` of ``table[p]`` is move ``k`` of the neighbourhood:
+    target free and, for a diagonal, the corner rule met by its side cells.
+    """
+    order = [(dr, dc) for dr, dc, _ in OFFSETS]
+    table = np.zeros(256, dtype=np.uint8)
+    for p in range(256):
+        free = [bool(p >> k & 1) for k in range(8)]
+        bits = 0
+        for k, (dr, dc, _) in enumerate(neighbor_offsets(neighborhood)):
+            if not free[k]:
+                continue
+            if dr and dc and not diagonal_allowed(free[order.index((dr, 0))], free[order.index((0, dc))],
+                                                  corner_cutting):
+                continue
+            bits |= 1 << k
+        table[p] = bits
+    return table
+
+
 @njit(cache=True)
-def refresh_moves(moves, free, offsets, n_nbrs, rule, width, cells):
-    """Recompute ``moves[i]`` for the padded cells ``cells`` from ``free`` (legal_move_map's rule)."""
-    never = rule == 0
-    one = rule == 1
+def refresh_moves(moves, free, ring, table, cells):
+    """Recompute ``moves[i]`` for the padded cells ``cells``: ``table`` of the pattern of free neighbours.
+
+    ``ring`` holds the padded offsets of the 8 neighbours in OFFSETS order; the
+    result is what :func:`gridnav._kernels.engine.legal_move_map` gives.
+    """
     for j in range(cells.shape[0]):
         i = cells[j]
-        bits = 0
         if free[i]:
-            for k in range(n_nbrs):
-                if not free[i + offsets[k]]:
-                    continue
-                dr = offsets[O_DR + k]
-                dc = offsets[O_DC + k]
-                if dr != 0 and dc != 0:
-                    side_row = free[i + dr * width] != 0
-                    side_col = free[i + dc] != 0
-                    if never and not (side_row and side_col):
-                        continue
-                    if one and not (side_row or side_col):
-                        continue
-                bits |= 1 << k
-        moves[i] = bits
+            p = 0
+            for k in range(8):
+                p |= free[i + ring[k]] << k
+            moves[i] = table[p]
+        else:
+            moves[i] = 0
+
+
+@njit(cache=True)
+def near_cells(index, width, rows, cols, mark):
+    """The distinct map cells within one step of the padded cells ``index``, sorted (row-major).
+
+    ``mark`` (one byte per padded cell, all zero) is the scratch that makes them
+    distinct; it is all zero again on return.
+    """
+    out = np.empty(9 * index.shape[0], dtype=np.int64)
+    n = 0
+    lo = mark.shape[0]
+    hi = 0
+    for j in range(index.shape[0]):
+        i = index[j]
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                v = i + dr * width + dc
+                r = v // width
+                c = v - r * width
+                if 1 <= r <= rows and 1 <= c <= cols and mark[v] == 0:
+                    mark[v] = 1
+                    out[n] = v
+                    n += 1
+                    lo = min(lo, v)
+                    hi = max(hi, v)
+    if n * 16 < hi - lo:  # few cells over a wide span: sort them
+        out = np.sort(out[:n])
+        for j in range(n):
+            mark[out[j]] = 0
+        return out
+    n = 0  # many: read them off the marks in order
+    for v in range(lo, hi + 1):
+        if mark[v]:
+            mark[v] = 0
+            out[n] = v
+            n += 1
+    return out[:n]
 
 
 # ---------------------------------------------------------------------------- heap helpers
@@ -157,87 +211,88 @@ def _remove(heap, pos, size, i):
 
 
 # ------------------------------------------------------------------------------ the steps
-@njit(cache=True, inline="always")
-def _h(ints, floats, a, b):
-    """h(a, b) between padded cells: the heuristic of the offsets times the scale."""
-    width = ints[K_WIDTH]
-    ra = a // width
-    rb = b // width
-    return estimate(ints[K_HEURISTIC], abs(ra - rb), abs((a - ra * width) - (b - rb * width))) * floats[F_SCALE]
+NO_EVENT = -1
 
 
 @njit(cache=True, inline="always")
-def _entry(cost, has_cost, v):
-    return cost[v] if has_cost else 1.0
-
-
-@njit(cache=True)
-def _best(mp, g, ints, s):
+def _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, s):
     """min over s' in Succ(s) of c(s, s') + g(s')."""
-    moves, cost, offsets, steps = mp
-    has_cost = ints[K_HAS_COST] != 0
     best = INF
     legal = moves[s]
-    for k in range(ints[K_NEIGHBORS]):
+    for k in range(n_nbrs):
         if (legal >> k) & 1:
             v = s + offsets[k]
-            value = g[v] + steps[k] * _entry(cost, has_cost, v)
+            value = g[v] + steps[k] * (cost[v] if has_cost else 1.0)
             if value < best:
                 best = value
     return best
 
 
-@njit(cache=True)
-def _best_successor(mp, g, ints, s):
-    """The successor the walk takes from ``s`` (the parent of a trace event); -1 if none."""
-    return _next_step(mp, g, ints, s)[0]
+@njit(cache=True, inline="always")
+def _touch(heap, pos, size, counter, s, gs, rs, h, km):
+    """UpdateVertex(s) on the heap: U holds s, with its current key, exactly when s is inconsistent.
 
-
-@njit(cache=True)
-def _record(mp, st, ints, floats, ev, kind, s):
-    g, rhs = st[0], st[1]
-    m = min(g[s], rhs[s])
-    h = _h(ints, floats, ints[K_START], s)
-    parent = _best_successor(mp, g, ints, s)
-    ints[K_EVENTS] = record(ev[0], ev[1], ev[2], ev[3], ints[K_EVENTS], kind, s, parent, m, h, m + h)
-
-
-@njit(cache=True)
-def _update_vertex(mp, st, ints, floats, ev, s):
-    """UpdateVertex(s): U holds s, with its current key, exactly when s is inconsistent."""
-    g, rhs, pos, heap = st
-    gs = g[s]
-    rs = rhs[s]
+    Returns the new heap size and insertion counter, and the event: ``EV_OPEN``
+    (inserted), ``EV_UPDATE`` (key changed) or ``NO_EVENT`` (unchanged, or removed).
+    """
     i = pos[s]
     if gs != rs:
         m = min(gs, rs)
-        k1 = key(m + _h(ints, floats, ints[K_START], s) + floats[F_KM])
+        k1 = key(m + h + km)
         k2 = key(m)
         if i == 0:
-            ints[K_SIZE] = push(heap, pos, ints[K_SIZE], k1, k2, ints[K_COUNTER], s)
-            ints[K_COUNTER] += 1
-            ints[K_VISITED] += ints[K_COUNTING]
-            if ints[K_TRACE]:
-                _record(mp, st, ints, floats, ev, EV_OPEN, s)
-        elif k1 != heap[i, 0] or k2 != heap[i, 1]:
-            _set_key(heap, pos, ints[K_SIZE], i, k1, k2, ints[K_COUNTER])
-            ints[K_COUNTER] += 1
-            if ints[K_TRACE]:
-                _record(mp, st, ints, floats, ev, EV_UPDATE, s)
-    elif i != 0:
-        ints[K_SIZE] = _remove(heap, pos, ints[K_SIZE], i)
+            size = push(heap, pos, size, k1, k2, counter, s)
+            return size, counter + 1, EV_OPEN
+        if k1 != heap[i, 0] or k2 != heap[i, 1]:
+            _set_key(heap, pos, size, i, k1, k2, counter)
+            return size, counter + 1, EV_UPDATE
+        return size, counter, NO_EVENT
+    if i != 0:
+        size = _remove(heap, pos, size, i)
+    return size, counter, NO_EVENT
+
+
+@njit(cache=True)
+def _event(mp, g, rhs, ints, ev, events, kind, s, h):
+    """Record a trace event for ``s``: its min(g, rhs), h, their sum, and the walk's next cell."""
+    m = min(g[s], rhs[s])
+    parent = _next_step(mp, g, ints, s)[0]
+    return record(ev[0], ev[1], ev[2], ev[3], events, kind, s, parent, m, h, m + h)
 
 
 @njit(cache=True)
 def repair(mp, st, ints, floats, ev, cells):
     """After a map change: rhs and UpdateVertex for ``cells`` (padded, row-major), the goal's rhs kept."""
-    g, rhs = st[0], st[1]
+    moves, cost, offsets, steps = mp
+    g, rhs, pos, heap = st
     goal = ints[K_GOAL]
+    width = ints[K_WIDTH]
+    n_nbrs = ints[K_NEIGHBORS]
+    hcode = ints[K_HEURISTIC]
+    has_cost = ints[K_HAS_COST] != 0
+    tracing = ints[K_TRACE] != 0
+    counting = ints[K_COUNTING]
+    scale = floats[F_SCALE]
+    km = floats[F_KM]
+    start_r = ints[K_START] // width
+    start_c = ints[K_START] - start_r * width
+    size = ints[K_SIZE]
+    counter = ints[K_COUNTER]
+    visited = ints[K_VISITED]
     for j in range(cells.shape[0]):
         u = cells[j]
         if u != goal:
-            rhs[u] = _best(mp, g, ints, u)
-        _update_vertex(mp, st, ints, floats, ev, u)
+            rhs[u] = _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, u)
+        ur = u // width
+        h = estimate(hcode, abs(ur - start_r), abs(u - ur * width - start_c)) * scale
+        size, counter, kind = _touch(heap, pos, size, counter, u, g[u], rhs[u], h, km)
+        if kind == EV_OPEN:
+            visited += counting
+        if tracing and kind != NO_EVENT:
+            ints[K_EVENTS] = _event(mp, g, rhs, ints, ev, ints[K_EVENTS], kind, u, h)
+    ints[K_SIZE] = size
+    ints[K_COUNTER] = counter
+    ints[K_VISITED] = visited
 
 
 @njit(cache=True)
@@ -252,84 +307,135 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
     g, rhs, pos, heap = st
     start = ints[K_START]
     goal = ints[K_GOAL]
+    width = ints[K_WIDTH]
     n_nbrs = ints[K_NEIGHBORS]
+    hcode = ints[K_HEURISTIC]
     has_cost = ints[K_HAS_COST] != 0
     max_exp = ints[K_MAX_EXPANSIONS]
     tracing = ints[K_TRACE] != 0
+    counting = ints[K_COUNTING]
     km = floats[F_KM]
+    scale = floats[F_SCALE]
+    start_r = start // width
+    start_c = start - start_r * width
     capacity = heap.shape[0] - 1
     room = ev[0].shape[0] - EVENTS_PER_STEP
+    size = ints[K_SIZE]
+    counter = ints[K_COUNTER]
+    visited = ints[K_VISITED]
+    expanded = ints[K_EXPANDED]
+    events = ints[K_EVENTS]
     done = 0
+    # The threshold (the start's key with the slack), recomputed when the start's values change.
+    t_g = np.nan
+    t_rhs = np.nan
+    t1 = np.int64(0)
+    t2 = np.int64(0)
     while True:
         # 1) Stop once the start is consistent and no key in U is below its key (with the slack).
-        if ints[K_SIZE] == 0:
-            return FOUND
+        if size == 0:
+            status = FOUND
+            break
         gs = g[start]
         rs = rhs[start]
-        m = min(gs, rs)
-        if m == INF:
-            t1 = np.int64(INF_KEY)
-            t2 = np.int64(INF_KEY)
-        else:
-            k1 = m + _h(ints, floats, start, start) + km
-            t1 = key(k1) + key(k1 * SLACK_RELATIVE) + SLACK_QUANTA
-            t2 = key(m)
+        if not (gs == t_g and rs == t_rhs):
+            t_g = gs
+            t_rhs = rs
+            m = min(gs, rs)
+            if m == INF:
+                t1 = np.int64(INF_KEY)
+                t2 = np.int64(INF_KEY)
+            else:
+                k1 = m + estimate(hcode, 0, 0) * scale + km
+                t1 = key(k1) + key(k1 * SLACK_RELATIVE) + SLACK_QUANTA
+                t2 = key(m)
         top1 = heap[ROOT, 0]
         top2 = heap[ROOT, 1]
-        if not ((top1 < t1) or ((top1 == t1) and (top2 < t2))) and gs == rs:
-            return FOUND
-        if max_exp >= 0 and ints[K_EXPANDED] >= max_exp:
-            return LIMIT_REACHED
+        if not ((top1 < t1) | ((top1 == t1) & (top2 < t2))) and gs == rs:
+            status = FOUND
+            break
+        if max_exp >= 0 and expanded >= max_exp:
+            status = LIMIT_REACHED
+            break
         if done >= budget:
-            return PAUSED
-        if ints[K_SIZE] + ROWS_PER_EXPANSION > capacity:
-            return HEAP_FULL
-        if tracing and ints[K_EVENTS] > room:
-            return TRACE_FULL
-        # 2) A key computed before the robot moved is a lower bound: refresh it and look again.
+            status = PAUSED
+            break
+        if size + ROWS_PER_EXPANSION > capacity:
+            status = HEAP_FULL
+            break
+        if tracing and events > room:
+            status = TRACE_FULL
+            break
         u = heap[ROOT, 3]
-        mu = min(g[u], rhs[u])
-        n1 = key(mu + _h(ints, floats, start, u) + km)
+        ur = u // width
+        uc = u - ur * width
+        # 2) A key computed before the robot moved is a lower bound: refresh it and look again.
+        gu = g[u]
+        ru = rhs[u]
+        mu = min(gu, ru)
+        hu = estimate(hcode, abs(ur - start_r), abs(uc - start_c)) * scale
+        n1 = key(mu + hu + km)
         n2 = key(mu)
-        if (top1 < n1) or ((top1 == n1) and (top2 < n2)):
-            _set_key(heap, pos, ints[K_SIZE], ROOT, n1, n2, ints[K_COUNTER])
-            ints[K_COUNTER] += 1
+        if (top1 < n1) | ((top1 == n1) & (top2 < n2)):
+            _set_key(heap, pos, size, ROOT, n1, n2, counter)
+            counter += 1
             if tracing:
-                _record(mp, st, ints, floats, ev, EV_UPDATE, u)
+                events = _event(mp, g, rhs, ints, ev, events, EV_UPDATE, u, hu)
             continue
-        ints[K_EXPANDED] += 1
+        expanded += 1
         done += 1
         if tracing:
-            _record(mp, st, ints, floats, ev, EV_EXPAND, u)
+            events = _event(mp, g, rhs, ints, ev, events, EV_EXPAND, u, hu)
         c_u = cost[u] if has_cost else 1.0
         legal = moves[u]
-        if g[u] > rhs[u]:
+        if gu > ru:
             # 3) Overconsistent: u's cost to the goal is now known; its predecessors may improve.
-            g[u] = rhs[u]
-            pop(heap, pos, ints[K_SIZE])
-            ints[K_SIZE] -= 1
+            g[u] = ru
+            pop(heap, pos, size)
+            size -= 1
             pos[u] = 0
-            gu = g[u]
             for k in range(n_nbrs):
                 if (legal >> k) & 1:
                     s = u + offsets[k]
                     if s != goal:
-                        value = gu + steps[k] * c_u
+                        value = ru + steps[k] * c_u
                         if value < rhs[s]:
                             rhs[s] = value
-                            _update_vertex(mp, st, ints, floats, ev, s)
+                            h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
+                                         abs(uc + offsets[O_DC + k] - start_c)) * scale
+                            size, counter, kind = _touch(heap, pos, size, counter, s, g[s], value, h, km)
+                            if kind == EV_OPEN:
+                                visited += counting
+                            if tracing and kind != NO_EVENT:
+                                events = _event(mp, g, rhs, ints, ev, events, kind, s, h)
         else:
             # 4) Underconsistent: forget u's cost; predecessors that relied on it look again,
             #    and u goes back into U to be lowered to its new cost.
-            g_old = g[u]
             g[u] = INF
             for k in range(n_nbrs):
                 if (legal >> k) & 1:
                     s = u + offsets[k]
-                    if s != goal and rhs[s] == g_old + steps[k] * c_u:
-                        rhs[s] = _best(mp, g, ints, s)
-                        _update_vertex(mp, st, ints, floats, ev, s)
-            _update_vertex(mp, st, ints, floats, ev, u)
+                    if s != goal and rhs[s] == gu + steps[k] * c_u:
+                        rs_new = _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, s)
+                        rhs[s] = rs_new
+                        h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
+                                     abs(uc + offsets[O_DC + k] - start_c)) * scale
+                        size, counter, kind = _touch(heap, pos, size, counter, s, g[s], rs_new, h, km)
+                        if kind == EV_OPEN:
+                            visited += counting
+                        if tracing and kind != NO_EVENT:
+                            events = _event(mp, g, rhs, ints, ev, events, kind, s, h)
+            size, counter, kind = _touch(heap, pos, size, counter, u, INF, ru, hu, km)
+            if kind == EV_OPEN:
+                visited += counting
+            if tracing and kind != NO_EVENT:
+                events = _event(mp, g, rhs, ints, ev, events, kind, u, hu)
+    ints[K_SIZE] = size
+    ints[K_COUNTER] = counter
+    ints[K_VISITED] = visited
+    ints[K_EXPANDED] = expanded
+    ints[K_EVENTS] = events
+    return status
 
 
 @njit(cache=True)
@@ -410,7 +516,8 @@ class DStarLiteKernel:
         if grid.cost is not None:
             self._allocate_costs(grid.cost)
         self.offsets, self.steps = flat_offsets(options.neighborhood, width)
-        self.rule = CORNER_RULES[options.corner_cutting]
+        self.ring = flat_offsets(8, width)[0][:8].copy()
+        self.table = move_table(options.neighborhood, options.corner_cutting)
         self.min_cost = grid.min_cost
         self.ints = np.zeros(N_K, dtype=np.int64)
         self.ints[K_WIDTH] = width
@@ -422,6 +529,7 @@ class DStarLiteKernel:
         self.g = np.full(cells, INF)
         self.rhs = np.full(cells, INF)
         self.pos = np.zeros(cells, dtype=np.int32)
+        self.mark = np.zeros(cells, dtype=np.uint8)  # scratch of near_cells, all zero between calls
         self.heap = heap_rows(INITIAL_HEAP_ROWS)
         self._drop_events()
         self.goal: Cell | None = None
@@ -437,7 +545,7 @@ class DStarLiteKernel:
     @property
     def workspace_bytes(self) -> int:
         """Bytes held: the per-cell arrays, the cost array if any, the heap as grown so far."""
-        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.heap]
+        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.mark, self.heap]
         if self.ints[K_HAS_COST]:
             arrays.append(self.cost)
         return int(sum(a.nbytes for a in arrays))
@@ -455,8 +563,9 @@ class DStarLiteKernel:
         return self.ev_kind, self.ev_cell, self.ev_parent, self.ev_value
 
     # ------------------------------------------------------------------ the map
-    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> None:
-        """Set ``cells`` ((K, 2), distinct, row-major) to ``blocked`` (and ``cost``); repair locally."""
+    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> bool:
+        """Set ``cells`` ((K, 2), distinct, row-major) to ``blocked`` (and ``cost``); repair locally,
+        or drop the search (return True) as the reference does."""
         index = (cells[:, 0] + 1) * self.width + cells[:, 1] + 1
         if cost is not None:
             if not self.ints[K_HAS_COST]:
@@ -464,23 +573,19 @@ class DStarLiteKernel:
                 self.ints[K_HAS_COST] = 1
             self.cost[index] = cost
         self.free[index] = ~blocked
-        # The cells within one step of a change, in row-major order, off the ring.
-        near = (index[:, None] + self._ring[None, :]).reshape(-1)
-        near = np.unique(near)
-        r = near // self.width
-        c = near - r * self.width
-        near = near[(r >= 1) & (r <= self.shape[0]) & (c >= 1) & (c <= self.shape[1])]
-        refresh_moves(self.moves, self.free, self.offsets, self.options.neighborhood, self.rule, self.width, near)
-        if self.started:
-            self._grow_heap(len(near))
-            self.ints[K_COUNTING] = 0
-            self.ints[K_TRACE] = 0
-            repair(self._mp(), self._st(), self.ints, self.floats, self._ev(), near)
-
-    @property
-    def _ring(self) -> np.ndarray:
-        w = self.width
-        return np.array([-w - 1, -w, -w + 1, -1, 0, 1, w - 1, w, w + 1], dtype=np.int64)
+        near = near_cells(index, self.width, self.shape[0], self.shape[1], self.mark)
+        refresh_moves(self.moves, self.free, self.ring, self.table, near)
+        if not self.started:
+            return False
+        reached = int(np.count_nonzero((self.g[near] < INF) | (self.rhs[near] < INF)))
+        if reached > max(RESTART_CELLS, RESTART_FRACTION * self.searched):
+            self.started = False
+            return True
+        self._grow_heap(len(near))
+        self.ints[K_COUNTING] = 0
+        self.ints[K_TRACE] = 0
+        repair(self._mp(), self._st(), self.ints, self.floats, self._ev(), near)
+        return False
 
     def _grow_heap(self, extra: int) -> None:
         size = int(self.ints[K_SIZE])
@@ -524,6 +629,7 @@ class DStarLiteKernel:
         status = self._run()
         events = self._events() if trace else None
         expanded, visited = int(ints[K_EXPANDED]), int(ints[K_VISITED])
+        self.searched += expanded
         if status != FOUND or not self.g[s] < INF:
             status = LIMIT_REACHED if status == LIMIT_REACHED else NO_PATH
             kind = PlanStatus.LIMIT_REACHED if status == LIMIT_REACHED else PlanStatus.NO_PATH
@@ -551,6 +657,7 @@ class DStarLiteKernel:
         ints[K_COUNTER] = 0
         self.floats[F_KM] = 0.0
         ints[K_START] = start
+        self.searched = 0
         goal = self._pad(self.goal)
         ints[K_GOAL] = goal
         self.rhs[goal] = 0.0

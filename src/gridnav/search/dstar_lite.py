@@ -43,6 +43,12 @@ A map change (:meth:`DStarLite.change`) recomputes ``rhs`` of every cell in the
 3x3 neighbourhood of each changed cell (the only cells whose outgoing moves or
 move costs changed: a cell's own moves, the moves into it, and the diagonals
 it is a side cell of) and calls *UpdateVertex* on each, in row-major order.
+A change that touches many of the cells the search has reached is cheaper to
+plan afresh than to repair: when more of those cells than
+:data:`RESTART_FRACTION` times the expansions since the search began (a
+measure of the region searched), and more than :data:`RESTART_CELLS`, have a
+finite ``g`` or ``rhs``, the search is dropped and the next plan starts a new
+one.
 """
 
 from __future__ import annotations
@@ -63,7 +69,7 @@ from ..tiebreak import priority_key
 from ..trace import EXPAND, OPEN, UPDATE, SearchTrace
 from ._common import NO_PARENT, legal_moves
 
-__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY"]
+__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY", "RESTART_FRACTION", "RESTART_CELLS"]
 
 INF = math.inf
 # The start's first key component is raised by this much before the termination test (see above).
@@ -71,6 +77,10 @@ SLACK_RELATIVE = 2.0**-28
 SLACK_QUANTA = 2
 # The key of an infinite value (a start no path reaches yet): above every finite key.
 INF_KEY = 2**62
+# A change that reaches more searched cells than this times the expansions so far, and more than
+# RESTART_CELLS of them, restarts the search (a few hundred cells are always cheap to repair).
+RESTART_FRACTION = 0.25
+RESTART_CELLS = 1024
 
 
 def quantised(value: float) -> int:
@@ -104,11 +114,12 @@ class DStarLite:
         self._recorder: _Events | None = None
 
     # ------------------------------------------------------------------ the map
-    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> None:
+    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> bool:
         """Set ``cells`` ((K, 2), distinct, row-major order) to ``blocked`` and, if given, ``cost``.
 
         Then repair the search: ``rhs`` and the open list of every cell within
-        one step of a changed cell, in row-major order.
+        one step of a changed cell, in row-major order; or, for a change that
+        reaches much of the searched region, drop the search (return True).
         """
         if cost is not None and self.cost is None:
             self.cost = np.ones(self.shape, dtype=np.float64)
@@ -117,14 +128,19 @@ class DStarLite:
             if cost is not None:
                 self.cost[r, c] = cost[i]
         if not self.started:
-            return
+            return False
         rows, cols = self.shape
         near = sorted({(r + dr, c + dc) for r, c in cells.tolist() for dr in (-1, 0, 1) for dc in (-1, 0, 1)
                        if 0 <= r + dr < rows and 0 <= c + dc < cols})
+        reached = sum(1 for s in near if self.g[s] < INF or self.rhs[s] < INF)
+        if reached > max(RESTART_CELLS, RESTART_FRACTION * self.searched):
+            self.started = False
+            return True
         for s in near:
             if s != self.goal:
                 self.rhs[s] = self._best(s)
             self._update_vertex(s)
+        return False
 
     # --------------------------------------------------------------- the search
     def reset(self, goal: Cell, h_scale: float) -> None:
@@ -160,6 +176,7 @@ class DStarLite:
             self.km = 0.0
             self.last = start
             self.started = True
+            self.searched = 0  # expansions since the search began
             self.rhs[goal] = 0.0
             self._update_vertex(goal)
         elif start != self.last:
@@ -168,6 +185,7 @@ class DStarLite:
             self.last = start
         try:
             status, expanded = self._compute_shortest_path(start)
+            self.searched += expanded
             found = status is PlanStatus.FOUND and self.g[start] < INF
             path, cost = self._walk(start) if found else (None, math.nan)
             events = self._recorder.finish(self.shape) if self._recorder else None
