@@ -123,12 +123,13 @@ class ReplanningPlanner:
             )
         self.backend = choose_backend(spec, self.options.backend)
         self._template = grid
+        self._limits = np.array(grid.shape, dtype=np.int64)
         self._blocked = np.array(grid.blocked, dtype=bool)
         self._cost = None if grid.cost is None else np.array(grid.cost, dtype=np.float64)
         self._snapshot: Grid | None = grid
         self._impl: Any = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
         self._h_scale = grid.min_cost
-        self.restarts = 0
+        self._restarts = 0
         self.goal = grid.check_cell(goal, "goal")
         self._impl.reset(self.goal, self._h_scale)
 
@@ -156,6 +157,11 @@ class ReplanningPlanner:
         view = self._cost.view()
         view.setflags(write=False)
         return view
+
+    @property
+    def restarts(self) -> int:
+        """How many times the search was begun afresh after a change (see the class docstring)."""
+        return self._restarts + int(getattr(self._impl, "dropped", 0))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -258,7 +264,7 @@ class ReplanningPlanner:
         restarted = bool(self._impl.change(cells_arr, values, None))
         if self._cost is not None and len(opened):
             restarted |= self._lower_scale(self._cost[opened[:, 0], opened[:, 1]].min())
-        self.restarts += restarted
+        self._restarts += restarted
         return int(len(cells_arr))
 
     def update_costs(self, cells: Any, costs: Any) -> int:
@@ -292,7 +298,7 @@ class ReplanningPlanner:
         free = ~self._blocked[cells_arr[:, 0], cells_arr[:, 1]]
         if free.any():
             restarted |= self._lower_scale(values[free].min())
-        self.restarts += restarted
+        self._restarts += restarted
         return int(len(cells_arr))
 
     def _lower_scale(self, least: float) -> bool:
@@ -312,9 +318,9 @@ class ReplanningPlanner:
             raise InvalidRequestError(
                 f"cells must be an (N, 2) array of integer (row, col) pairs, got {_describe(arr)}"
             )
-        arr = arr.astype(np.int64)
+        arr = arr.astype(np.int64, copy=False)
         rows, cols = self.shape
-        off = (arr[:, 0] < 0) | (arr[:, 0] >= rows) | (arr[:, 1] < 0) | (arr[:, 1] >= cols)
+        off = ((arr < 0) | (arr >= self._limits)).any(axis=1)
         if off.any():
             i = int(np.flatnonzero(off)[0])
             raise OutOfBoundsError(
@@ -334,7 +340,8 @@ class ReplanningPlanner:
             what = "a number or an (N,) array of numbers"
         if not ok or arr.ndim > 1 or (arr.ndim == 1 and len(arr) != n):
             raise InvalidRequestError(f"{name} must be {what} matching the {n} cells, got {_describe(arr)}")
-        return np.broadcast_to(arr, (n,)).astype(np.float64 if kind is float else bool)
+        dtype = np.float64 if kind is float else np.bool_
+        return np.full(n, arr, dtype=dtype) if arr.ndim == 0 else arr.astype(dtype, copy=False)
 
     def __repr__(self) -> str:
         o = self.options

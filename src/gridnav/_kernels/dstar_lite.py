@@ -6,7 +6,7 @@ restated for flat arrays (the padded layout of :mod:`gridnav._kernels.engine`):
 * ``moves[i]``: bit ``k`` set when move ``k`` of
   :data:`gridnav.neighborhoods.OFFSETS` is legal from cell ``i``, exactly
   :func:`gridnav._kernels.engine.legal_move_map`; a map change rewrites the
-  bytes of the 3x3 neighbourhood of each changed cell (:func:`refresh_moves`),
+  bytes of the 3x3 neighbourhood of each changed cell (:func:`touch_cells`),
   never the whole map. ``free[i]`` is the padded free mask it is read from.
 * ``g`` and ``rhs`` per cell; the open list ``U`` is the binary heap of
   :mod:`gridnav._kernels.heap` on rows ``(k1, k2, insertion number, cell)``
@@ -34,7 +34,7 @@ from ..neighborhoods import OFFSETS, diagonal_allowed, neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..search.dstar_lite import INF_KEY, RESTART_CELLS, RESTART_FRACTION, SLACK_QUANTA, SLACK_RELATIVE
+from ..search.dstar_lite import INF_KEY, RESTART_CELLS, RESTART_FRACTION, RESTART_WORK, SLACK_QUANTA, SLACK_RELATIVE
 from ..trace import SearchTrace
 from ._jit import njit
 from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, flat_offsets, legal_move_map
@@ -45,7 +45,10 @@ from .layout import (
     EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
 )
 
-__all__ = ["DStarLiteKernel", "move_table", "near_cells", "refresh_moves", "compute_shortest_path", "repair", "walk", "BYTES_PER_CELL"]
+__all__ = [
+    "DStarLiteKernel", "move_table", "touch_cells", "release_cells", "compute_shortest_path", "repair", "walk",
+    "BYTES_PER_CELL",
+]
 
 # --- ``ints`` (int64) --------------------------------------------------------------------
 K_START = 0           # padded index of the last start: the keys in U are relative to it
@@ -102,32 +105,18 @@ def move_table(neighborhood: int, corner_cutting: str) -> np.ndarray:
 
 
 @njit(cache=True)
-def refresh_moves(moves, free, ring, table, cells):
-    """Recompute ``moves[i]`` for the padded cells ``cells``: ``table`` of the pattern of free neighbours.
+def touch_cells(index, width, rows, cols, mark, free, moves, ring, table, g, rhs):
+    """The cells within one step of the padded map cells ``index``: their legal-move bytes refreshed.
 
-    ``ring`` holds the padded offsets of the 8 neighbours in OFFSETS order; the
-    result is what :func:`gridnav._kernels.engine.legal_move_map` gives.
-    """
-    for j in range(cells.shape[0]):
-        i = cells[j]
-        if free[i]:
-            p = 0
-            for k in range(8):
-                p |= free[i + ring[k]] << k
-            moves[i] = table[p]
-        else:
-            moves[i] = 0
-
-
-@njit(cache=True)
-def near_cells(index, width, rows, cols, mark):
-    """The distinct map cells within one step of the padded cells ``index``, sorted (row-major).
-
-    ``mark`` (one byte per padded cell, all zero) is the scratch that makes them
-    distinct; it is all zero again on return.
+    Returns the distinct cells (unordered; each marked in ``mark``, one byte
+    per padded cell, zero elsewhere), how many of them the search has reached
+    (a finite ``g`` or ``rhs``), and the least and greatest of them. Cells of
+    the blocked ring around the map may be among them: their byte stays 0 and
+    their ``g`` and ``rhs`` infinite, so repairing them changes nothing.
     """
     out = np.empty(9 * index.shape[0], dtype=np.int64)
     n = 0
+    reached = 0
     lo = mark.shape[0]
     hi = 0
     for j in range(index.shape[0]):
@@ -135,26 +124,45 @@ def near_cells(index, width, rows, cols, mark):
         for dr in range(-1, 2):
             for dc in range(-1, 2):
                 v = i + dr * width + dc
-                r = v // width
-                c = v - r * width
-                if 1 <= r <= rows and 1 <= c <= cols and mark[v] == 0:
+                if mark[v] == 0:
                     mark[v] = 1
                     out[n] = v
                     n += 1
                     lo = min(lo, v)
                     hi = max(hi, v)
+                    if free[v]:
+                        p = 0
+                        for k in range(8):
+                            p |= free[v + ring[k]] << k
+                        moves[v] = table[p]
+                    else:
+                        moves[v] = 0
+                    if g[v] < INF or rhs[v] < INF:
+                        reached += 1
+    return out[:n], reached, lo, hi
+
+
+@njit(cache=True)
+def release_cells(cells, lo, hi, mark, ordered):
+    """Clear the marks of :func:`touch_cells`; with ``ordered``, return the cells in row-major order."""
+    n = cells.shape[0]
+    if not ordered:
+        for j in range(n):
+            mark[cells[j]] = 0
+        return cells
     if n * 16 < hi - lo:  # few cells over a wide span: sort them
-        out = np.sort(out[:n])
+        out = np.sort(cells)
         for j in range(n):
             mark[out[j]] = 0
         return out
-    n = 0  # many: read them off the marks in order
+    out = np.empty(n, dtype=np.int64)  # many: read them off the marks in order
+    m = 0
     for v in range(lo, hi + 1):
         if mark[v]:
             mark[v] = 0
-            out[n] = v
-            n += 1
-    return out[:n]
+            out[m] = v
+            m += 1
+    return out
 
 
 # ---------------------------------------------------------------------------- heap helpers
@@ -523,7 +531,6 @@ class DStarLiteKernel:
         self.ints[K_WIDTH] = width
         self.ints[K_NEIGHBORS] = options.neighborhood
         self.ints[K_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
-        self.ints[K_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
         self.ints[K_HAS_COST] = 0 if grid.cost is None else 1
         self.floats = np.zeros(N_F, dtype=np.float64)
         self.g = np.full(cells, INF)
@@ -534,6 +541,7 @@ class DStarLiteKernel:
         self._drop_events()
         self.goal: Cell | None = None
         self.started = False
+        self.dropped = 0  # repairs given up for a fresh search (RESTART_WORK)
         self._fresh = True  # g, rhs and pos hold no search
 
     def _allocate_costs(self, cost: np.ndarray) -> None:
@@ -573,12 +581,13 @@ class DStarLiteKernel:
                 self.ints[K_HAS_COST] = 1
             self.cost[index] = cost
         self.free[index] = ~blocked
-        near = near_cells(index, self.width, self.shape[0], self.shape[1], self.mark)
-        refresh_moves(self.moves, self.free, self.ring, self.table, near)
+        near, reached, lo, hi = touch_cells(index, self.width, self.shape[0], self.shape[1], self.mark, self.free,
+                                            self.moves, self.ring, self.table, self.g, self.rhs)
+        restart = self.started and reached > max(RESTART_CELLS, RESTART_FRACTION * self.searched)
+        near = release_cells(near, lo, hi, self.mark, self.started and not restart)
         if not self.started:
             return False
-        reached = int(np.count_nonzero((self.g[near] < INF) | (self.rhs[near] < INF)))
-        if reached > max(RESTART_CELLS, RESTART_FRACTION * self.searched):
+        if restart:
             self.started = False
             return True
         self._grow_heap(len(near))
@@ -621,15 +630,28 @@ class DStarLiteKernel:
         ints[K_TRACE] = 1 if trace else 0
         if trace and len(self.ev_kind) == 0:
             self._resize_events(INITIAL_EVENTS)
-        if not self.started:
+        fresh = not self.started
+        if fresh:
             self._initialize(s)
         elif s != ints[K_START]:
             self.floats[F_KM] += self._h(int(ints[K_START]), s)
             ints[K_START] = s
-        status = self._run()
+        limit = self.options.max_expansions
+        deadline = None if self.options.time_limit_s is None else time.perf_counter() + self.options.time_limit_s
+        cap = None if fresh or self.fresh_size is None else max(RESTART_CELLS, int(RESTART_WORK * self.fresh_size))
+        status = self._run(limit if cap is None else cap if limit is None else min(limit, cap), deadline)
+        first = int(ints[K_EXPANDED])
+        self.searched += first
+        if status == LIMIT_REACHED and cap is not None and first >= cap and not (limit is not None and first >= limit):
+            # Repairing costs more than searching afresh would: do that (as the reference does).
+            self.dropped += 1
+            self._initialize(s)
+            status = self._run(limit, deadline)
+            self.searched = int(ints[K_EXPANDED]) - first
+        if status == FOUND and self.fresh_size is None:
+            self.fresh_size = self.searched
         events = self._events() if trace else None
         expanded, visited = int(ints[K_EXPANDED]), int(ints[K_VISITED])
-        self.searched += expanded
         if status != FOUND or not self.g[s] < INF:
             status = LIMIT_REACHED if status == LIMIT_REACHED else NO_PATH
             kind = PlanStatus.LIMIT_REACHED if status == LIMIT_REACHED else PlanStatus.NO_PATH
@@ -658,6 +680,7 @@ class DStarLiteKernel:
         self.floats[F_KM] = 0.0
         ints[K_START] = start
         self.searched = 0
+        self.fresh_size: int | None = None
         goal = self._pad(self.goal)
         ints[K_GOAL] = goal
         self.rhs[goal] = 0.0
@@ -665,11 +688,10 @@ class DStarLiteKernel:
         self._fresh = False
         repair(self._mp(), self._st(), ints, self.floats, self._ev(), np.array([goal], dtype=np.int64))
 
-    def _run(self) -> int:
-        limit = self.options.time_limit_s
-        if limit is None:
+    def _run(self, max_expansions: int | None, deadline: float | None) -> int:
+        self.ints[K_MAX_EXPANSIONS] = -1 if max_expansions is None else max_expansions
+        if deadline is None:
             return self._step(2**62)
-        deadline = time.perf_counter() + limit
         status = self._step(0)
         while status == PAUSED:
             if time.perf_counter() > deadline:

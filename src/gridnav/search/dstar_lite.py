@@ -48,7 +48,10 @@ plan afresh than to repair: when more of those cells than
 :data:`RESTART_FRACTION` times the expansions since the search began (a
 measure of the region searched), and more than :data:`RESTART_CELLS`, have a
 finite ``g`` or ``rhs``, the search is dropped and the next plan starts a new
-one.
+one. And a repair whose expansions reach :data:`RESTART_WORK` times those of
+the first search (a change whose effects spread far, as opening walls of a
+maze does) is given up for a fresh search within the same plan, which bounds
+the cost of a plan after any change by about 1.5 fresh searches.
 """
 
 from __future__ import annotations
@@ -69,7 +72,7 @@ from ..tiebreak import priority_key
 from ..trace import EXPAND, OPEN, UPDATE, SearchTrace
 from ._common import NO_PARENT, legal_moves
 
-__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY", "RESTART_FRACTION", "RESTART_CELLS"]
+__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY", "RESTART_FRACTION", "RESTART_CELLS", "RESTART_WORK"]
 
 INF = math.inf
 # The start's first key component is raised by this much before the termination test (see above).
@@ -81,6 +84,9 @@ INF_KEY = 2**62
 # RESTART_CELLS of them, restarts the search (a few hundred cells are always cheap to repair).
 RESTART_FRACTION = 0.25
 RESTART_CELLS = 1024
+# A repair that has expanded this times the cells the first search expanded (and RESTART_CELLS)
+# is given up for a fresh search, so a plan after any change costs at most about 1.5 fresh searches.
+RESTART_WORK = 0.5
 
 
 def quantised(value: float) -> int:
@@ -110,6 +116,7 @@ class DStarLite:
         self.min_cost = grid.min_cost
         self.goal: Cell | None = None
         self.started = False
+        self.dropped = 0  # repairs given up for a fresh search (RESTART_WORK)
         self._visited: int | None = None  # entries into U, counted during a plan call
         self._recorder: _Events | None = None
 
@@ -163,29 +170,30 @@ class DStarLite:
         leaves it and comes back counts again; in a fresh search with a
         consistent heuristic no cell comes back, so that is the distinct cells).
         """
-        goal = self.goal
         self._visited = 0
         self._recorder = _Events() if trace else None
-        if not self.started:
-            # Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search.
-            self.g = np.full(self.shape, INF)
-            self.rhs = np.full(self.shape, INF)
-            self.entry: dict[Cell, tuple[int, int, int]] = {}  # cell -> its live (k1, k2, insertion)
-            self.heap: list[tuple[int, int, int, Cell]] = []   # with stale rows, skipped when on top
-            self.counter = 0
-            self.km = 0.0
-            self.last = start
-            self.started = True
-            self.searched = 0  # expansions since the search began
-            self.rhs[goal] = 0.0
-            self._update_vertex(goal)
+        fresh = not self.started
+        if fresh:
+            self._initialize(start)
         elif start != self.last:
             # The robot moved: the keys in U were lower bounds for the old start; km keeps them so.
             self.km += self._h(self.last, start)
             self.last = start
+        deadline = None if self.time_limit_s is None else time.perf_counter() + self.time_limit_s
         try:
-            status, expanded = self._compute_shortest_path(start)
+            cap = None if fresh or self.fresh_size is None else max(RESTART_CELLS, int(RESTART_WORK * self.fresh_size))
+            status, expanded = self._compute_shortest_path(start, 0, cap, deadline)
             self.searched += expanded
+            if status is PlanStatus.LIMIT_REACHED and cap is not None and expanded >= cap and not (
+                    self.max_expansions is not None and expanded >= self.max_expansions):
+                # Repairing costs more than searching afresh would: do that.
+                self.dropped += 1
+                self._initialize(start)
+                status, expanded_again = self._compute_shortest_path(start, expanded, None, deadline)
+                self.searched = expanded_again - expanded
+                expanded = expanded_again
+            if status is PlanStatus.FOUND and self.fresh_size is None:
+                self.fresh_size = self.searched
             found = status is PlanStatus.FOUND and self.g[start] < INF
             path, cost = self._walk(start) if found else (None, math.nan)
             events = self._recorder.finish(self.shape) if self._recorder else None
@@ -195,6 +203,21 @@ class DStarLite:
         if status is PlanStatus.FOUND and not found:
             status = PlanStatus.NO_PATH
         return Outcome(status, path, cost, expanded, visited, events)
+
+    def _initialize(self, start: Cell) -> None:
+        """Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search."""
+        self.g = np.full(self.shape, INF)
+        self.rhs = np.full(self.shape, INF)
+        self.entry: dict[Cell, tuple[int, int, int]] = {}  # cell -> its live (k1, k2, insertion)
+        self.heap: list[tuple[int, int, int, Cell]] = []   # with stale rows, skipped when on top
+        self.counter = 0
+        self.km = 0.0
+        self.last = start
+        self.started = True
+        self.searched = 0  # expansions since the search began
+        self.fresh_size: int | None = None  # expansions the first search took to complete
+        self.rhs[self.goal] = 0.0
+        self._update_vertex(self.goal)
 
     # ---------------------------------------------------------------- the steps
     def _h(self, a: Cell, b: Cell) -> float:
@@ -275,17 +298,18 @@ class DStarLite:
         k1 = m + self._h(self.last, start) + self.km
         return priority_key(k1) + priority_key(k1 * SLACK_RELATIVE) + SLACK_QUANTA, priority_key(m)
 
-    def _compute_shortest_path(self, start: Cell) -> tuple[PlanStatus, int]:
+    def _compute_shortest_path(self, start: Cell, expanded: int, cap: int | None,
+                               deadline: float | None) -> tuple[PlanStatus, int]:
+        """ComputeShortestPath; ``expanded`` counts on from the given number, up to ``max_expansions``
+        and ``cap`` (LIMIT_REACHED when either is reached)."""
         g, rhs, goal = self.g, self.rhs, self.goal
         max_expansions = self.max_expansions
-        deadline = None if self.time_limit_s is None else time.perf_counter() + self.time_limit_s
-        expanded = 0
         while True:
             # 1) Stop once the start is consistent and no key in U is below its key.
             top = self._top()
             if top is None or (top[:2] >= self._threshold(start) and g[start] == rhs[start]):
                 return PlanStatus.FOUND, expanded  # FOUND if g(start) is finite (the caller checks)
-            if max_expansions is not None and expanded >= max_expansions:
+            if (max_expansions is not None and expanded >= max_expansions) or (cap is not None and expanded >= cap):
                 return PlanStatus.LIMIT_REACHED, expanded
             if deadline is not None and time.perf_counter() > deadline:
                 return PlanStatus.LIMIT_REACHED, expanded
