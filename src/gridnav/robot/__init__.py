@@ -9,7 +9,9 @@ one concern per module:
 * :mod:`~gridnav.robot.connectivity`: which free cells a plan can reach;
 * :mod:`~gridnav.robot.postprocess`: fewer waypoints, cells to metres;
 * :mod:`~gridnav.robot.world`: :class:`WorldPlanner` / :func:`plan_world` and
-  their typed result :class:`WorldPlan`.
+  their typed result :class:`WorldPlan`;
+* :mod:`~gridnav.robot.replanning`: :class:`WorldReplanner`, a robot that
+  replans as its map changes, under a :class:`ReplanPolicy`.
 
 The exact rules are in ``docs/robot-maps.md``.
 """
@@ -18,8 +20,10 @@ from .connectivity import free_labels, reachable_mask
 from .costmap import TIE_TOLERANCE, clearance_cells_squared, inflate
 from .postprocess import path_to_world, simplify_path
 from .world import WorldPlan, WorldPlanner, plan_world, segment_cells
+from .replanning import ReplanPolicy, ReplanStep, WorldReplanner
 
 __all__ = [
     "inflate", "clearance_cells_squared", "reachable_mask", "free_labels", "segment_cells", "simplify_path",
-    "path_to_world", "WorldPlan", "WorldPlanner", "plan_world", "TIE_TOLERANCE",
+    "path_to_world", "WorldPlan", "WorldPlanner", "plan_world", "TIE_TOLERANCE", "ReplanPolicy", "ReplanStep",
+    "WorldReplanner",
 ]
