@@ -71,3 +71,4 @@ def _command(argv: list[str] | None) -> str:
 
 # The commands register themselves on the group when imported.
 from . import field, info, paper, plan  # noqa: E402,F401
+from . import replan  # noqa: E402,F401

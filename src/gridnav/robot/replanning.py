@@ -47,7 +47,7 @@ import numpy as np
 from ..errors import InvalidGridError, InvalidRequestError
 from ..geometry import line_cells, path_length
 from ..grid import Cell, Grid
-from ..replanning import ReplanningPlanner
+from ..replanning import ReplanningPlanner, _last_wins
 from ..result import PlanResult, PlanStatus
 from .costmap import DEFAULT_COST_SCALING, DEFAULT_COST_WEIGHT, check_metres, inflate
 from .postprocess import path_to_world
@@ -309,10 +309,8 @@ class WorldReplanner:
         """Set map cells (the last value of a cell listed twice wins), then re-inflate around the changes."""
         if not len(cells):
             return 0
-        final = {}
-        for (r, c), v in zip(cells.tolist(), values.tolist()):
-            final[(r, c)] = v
-        changed = np.array([cell for cell, v in final.items() if self._occupied[cell] != v], dtype=np.int64)
+        cells, values = _last_wins(cells, values, self._occupied.shape[1])
+        changed = cells[self._occupied[cells[:, 0], cells[:, 1]] != values]
         if not len(changed):
             return 0
         self._occupied[changed[:, 0], changed[:, 1]] = ~self._occupied[changed[:, 0], changed[:, 1]]
@@ -323,6 +321,10 @@ class WorldReplanner:
 
     def _reinflate(self, changed: np.ndarray) -> None:
         """Recompute the inflation around the changed map cells, tile by tile; hand the differences to the planner."""
+        if self.robot_radius_m == 0 and self._inflation["inflation_radius_m"] is None:
+            # Nothing to inflate: the planner's map is the robot's map.
+            self.planner.update(changed, self._occupied[changed[:, 0], changed[:, 1]])
+            return
         rows, cols = self._occupied.shape
         reach = self._reach
         base = self._template
@@ -411,7 +413,12 @@ class WorldReplanner:
         if self._path is not None:
             path = self._path[self._at:]
             status = PlanStatus.FOUND
-            cost = self.planner.path_cost(path)
+            if switched:
+                cost = float(result.cost)  # type: ignore[union-attr]
+            elif current != math.inf:
+                cost = current
+            else:
+                cost = self.planner.path_cost(path)
         else:
             path = np.zeros((0, 2), dtype=np.int64)
             status = result.status if result is not None else PlanStatus.NO_PATH
