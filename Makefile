@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench mutate
+.PHONY: demo test test-fast venv clean bench bench-replan mutate
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -20,7 +20,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py tests/test_replanning.py
 
 # Peers of the benchmark (bench extra); run by hand, results in bench/results/.
 bench: $(STAMP)
@@ -28,6 +28,11 @@ bench: $(STAMP)
 	$(BIN)/python bench/engine.py
 	$(BIN)/python bench/peers.py
 	$(BIN)/python bench/fields.py
+	$(BIN)/python bench/replan.py
+
+# Replanning on a changing map alone (about 10 minutes); results in bench/results/replan.*.
+bench-replan: $(STAMP)
+	$(BIN)/python bench/replan.py
 
 # Mutation testing of the core modules (mutate extra; cosmic-ray, kernels interpreted); run by hand,
 # not in CI; results in mutation/results/. MUTATE_ARGS="--sample 0.25" runs a seeded quarter.

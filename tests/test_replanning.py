@@ -12,6 +12,7 @@ reference's result (status, path, cost, counts, trace).
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -26,6 +27,8 @@ from gridnav.heuristics import HEURISTICS
 from oracle import check_path, distances_to
 
 BACKENDS = ["python"] + (["numba"] if numba_available() else [])
+# Under NUMBA_DISABLE_JIT=1 (make test's second pass) the kernel runs as Python: fewer drives.
+INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 CONSISTENT = [(n, h) for n in (4, 8) for h in HEURISTICS if HEURISTICS[h].consistent[n]]
 KINDS = ("block", "unblock", "cost", "move", "move", "on_path", "near_path", "far", "goal", "start", "jump", "many")
 
@@ -163,7 +166,7 @@ class Drive:
 
 
 @pytest.mark.kernel
-@settings(max_examples=300)
+@settings(max_examples=60 if INTERPRETED else 300)
 @given(drives())
 def test_every_plan_of_a_drive_is_optimal_on_the_map_as_it_is(drive):
     blocked, cost, options, goal, start, steps = drive
@@ -175,7 +178,7 @@ def test_every_plan_of_a_drive_is_optimal_on_the_map_as_it_is(drive):
 
 
 @pytest.mark.kernel
-@settings(max_examples=25)
+@settings(max_examples=5 if INTERPRETED else 25)
 @given(drives(max_side=48, max_steps=25))
 def test_long_drives_on_larger_maps(drive):
     blocked, cost, options, goal, start, steps = drive
