@@ -31,7 +31,7 @@ from ._params import CELL, ValueChoice
               help="Plan again when the current path's remaining cost rose by more than this fraction.")
 @click.option("--seed", type=click.IntRange(min=0), default=1, show_default=True, help="Seed of the boxes.")
 @click.option("--max-steps", type=click.IntRange(min=1), default=5000, show_default=True)
-@click.option("--frames", type=click.IntRange(min=2), default=150, show_default=True,
+@click.option("--frames", type=click.IntRange(min=2), default=100, show_default=True,
               help="At most this many frames in the GIF.")
 @click.option("--backend", type=ValueChoice(OPTIONS["backend"].choices()), default=OPTIONS["backend"].default,
               show_default=True, help=OPTIONS["backend"].help)

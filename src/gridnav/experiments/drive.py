@@ -242,8 +242,8 @@ def drive(
     return report
 
 
-def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 150, fps: int = 10,
-                    dpi: int = 60) -> int:
+def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 100, fps: int = 8,
+                    dpi: int = 64) -> int:
     """Write the drive as an animated GIF (atomically); return the number of frames.
 
     Black: the obstacles the robot's map had; orange: the boxes it has sensed;
@@ -276,6 +276,8 @@ def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 
     ax.add_patch(sensor)
     robot_dot, = ax.plot([], [], marker="o", color=COLORS["start"], markersize=7, markeredgecolor="black")
     ax.plot(report.goal[1], report.goal[0], marker="*", color=COLORS["goal"], markersize=14, markeredgecolor="black")
+    ax.set_xlim(-0.5, known.shape[1] - 0.5)
+    ax.set_ylim(known.shape[0] - 0.5, -0.5)
     ax.set_xticks([])
     ax.set_yticks([])
     title = ax.set_title("")
