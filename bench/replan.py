@@ -28,6 +28,7 @@ is recorded beside them. Results: ``bench/results/replan.json`` and
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import statistics
@@ -75,10 +76,14 @@ def ros_problems(data: Path, drives: int, seed: int):
         labels = free_labels(grid, 8, "never")
         largest = np.bincount(labels[labels > 0]).argmax()
         cells = np.argwhere(labels == largest)
+        # Far apart within the region (a map_server map is mostly unknown margin around it).
+        extent = int((cells.max(axis=0) - cells.min(axis=0)).max())
         pairs = []
-        while len(pairs) < drives:
+        for _ in range(100_000):
+            if len(pairs) == drives:
+                break
             a, b = cells[rng.integers(len(cells), size=2)]
-            if np.abs(a - b).max() > 0.4 * max(grid.shape):
+            if np.abs(a - b).max() > 0.4 * extent:
                 pairs.append((tuple(int(v) for v in a), tuple(int(v) for v in b)))
         yield f"{Path(rel).parent.name} (r={radius} m)", grid, pairs
 
@@ -269,7 +274,8 @@ def main(argv=None) -> int:
     warm_up()
     rng = np.random.default_rng(args.seed)
     records = []
-    problems = [*movingai_problems(args.data, args.drives), *ros_problems(args.data, args.drives, args.seed)]
+    # One map at a time (a map's figures are printed as soon as it is done).
+    problems = itertools.chain(movingai_problems(args.data, args.drives), ros_problems(args.data, args.drives, args.seed))
     for name, grid, pairs in problems:
         drives = [drive(grid, s, g, rng, args.every, args.cells, args.lifetime, tuple(args.ahead), args.max_steps)
                   for s, g in pairs]
