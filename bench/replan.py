@@ -58,7 +58,8 @@ def movingai_problems(data: Path, drives: int):
             continue
         grid = gridnav.load_map(path)
         scen = gridnav.load_scenarios(data / "movingai" / f"{name}.map.scen")
-        long = scen[-max(drives * 10, 10):]
+        # Among the longest (a .scen file is not always in bucket order).
+        long = sorted(scen, key=lambda sc: sc.optimal_length)[-max(drives * 10, 10):]
         picks = [long[i] for i in np.linspace(0, len(long) - 1, drives).astype(int)]
         yield name, grid, [(s.start, s.goal) for s in picks]
 
@@ -280,6 +281,9 @@ def main(argv=None) -> int:
         drives = [drive(grid, s, g, rng, args.every, args.cells, args.lifetime, tuple(args.ahead), args.max_steps)
                   for s, g in pairs]
         drives = [d for d in drives if d["events"]]
+        if not drives:
+            print(f"{name}: no drive had a change on its way; left out", flush=True)
+            continue
         summary = {
             "drives": len(drives), "events": sum(d["events"] for d in drives),
             "cells_changed": sum(d["cells_changed"] for d in drives),
