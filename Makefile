@@ -30,7 +30,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/fields.py
 	$(BIN)/python bench/replan.py
 
-# Replanning on a changing map alone (about 10 minutes); results in bench/results/replan.*.
+# Replanning on a changing map alone (about 2 minutes); results in bench/results/replan.*.
 bench-replan: $(STAMP)
 	$(BIN)/python bench/replan.py
 
