@@ -68,6 +68,24 @@ def test_local_reinflation_equals_inflating_the_whole_map(world):
         assert_inflation_is_current(robot)
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_local_reinflation_across_tiles_and_their_borders(seed):
+    """Changes spread over several 64x64 tiles, some on a tile border, re-inflated tile by tile."""
+    rng = np.random.default_rng(seed)
+    rows, cols = 150, 170
+    cost = None if seed % 2 else 1.0 + rng.random((rows, cols))
+    grid = Grid(rng.random((rows, cols)) < 0.05, cost, resolution=0.1)
+    robot = WorldReplanner(grid, goal_xy=(0.05, 0.05), robot_radius_m=0.25, inflation_radius_m=0.6)
+    for _ in range(4):
+        cells = np.column_stack([rng.integers(rows, size=30), rng.integers(cols, size=30)])
+        border = np.column_stack([rng.choice([63, 64, 127, 128], size=10), rng.integers(cols, size=10)])
+        robot.set_cells(np.concatenate([cells, border, border[:, ::-1] % [rows, cols]]), rng.random(50) < 0.6)
+        assert_inflation_is_current(robot)
+        xy = np.column_stack([rng.uniform(0, cols * 0.1, size=40), rng.uniform(0, rows * 0.1, size=40)])
+        robot.sense(xy, origin_xy=(cols * 0.05, rows * 0.05), range_m=6.0)
+        assert_inflation_is_current(robot)
+
+
 def test_ray_clearing_and_marking():
     robot = WorldReplanner(Grid(np.ones((5, 10), dtype=bool), resolution=1.0), goal_xy=(9.5, 2.5), robot_radius_m=0.0)
     changed = robot.sense([(7.5, 2.5)], origin_xy=(0.5, 2.5))
