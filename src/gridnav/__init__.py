@@ -11,7 +11,9 @@ from .errors import (
     GridnavError,
     InvalidGridError,
     InvalidRequestError,
+    InvalidTypeError,
     MapFormatError,
+    MapTooLargeError,
     OutOfBoundsError,
     UnknownOptionError,
     MissingDependencyError,
@@ -28,6 +30,7 @@ from .replanning import ReplanningPlanner
 from .result import PlanResult, PlanStatus
 from .trace import SearchTrace
 from .robot import WorldPlan, WorldPlanner, inflate, plan_world
+from . import examples
 
 __version__ = "0.1.0"
 
@@ -53,6 +56,8 @@ __all__ = [
     "UnknownOptionError",
     "OutOfBoundsError",
     "InvalidGridError",
+    "InvalidTypeError",
+    "MapTooLargeError",
     "MapFormatError",
     "MissingDependencyError",
     "GridnavWarning",
@@ -60,4 +65,5 @@ __all__ = [
     "plan_world",
     "WorldPlanner",
     "WorldPlan",
+    "examples",
 ]

@@ -233,6 +233,17 @@ register_algorithm(AlgorithmSpec(
           "weight is ignored (always 1)",
 ))
 register_algorithm(AlgorithmSpec(
+    "jps", "jump point search: A* over jump points, 8 neighbours without corner cutting, uniform cost "
+           "(optimal with an admissible h; path lengths equal A*'s)",
+    reference="gridnav.search.jps:JumpPointSearch", kernel="gridnav._kernels.jps:JumpPointKernel",
+    neighborhoods=(8,), corner_rules=("never",), cell_costs=False, optimality="weighted",
+))
+register_algorithm(AlgorithmSpec(
+    "jps_plus", "JPS+: jump point search reading jump distances precomputed once per map (the same results as jps)",
+    reference="gridnav.search.jps:JumpPointSearchPlus", kernel="gridnav._kernels.jps:JumpPointPlusKernel",
+    neighborhoods=(8,), corner_rules=("never",), cell_costs=False, optimality="weighted",
+))
+register_algorithm(AlgorithmSpec(
     "dstar_lite", "D* Lite: searches from the goal and repairs its values when the map changes (gridnav.ReplanningPlanner)",
     reference="gridnav.search.dstar_lite:DStarLite", kernel="gridnav._kernels.dstar_lite:DStarLiteKernel",
     optimality="weighted", stateful=True,

@@ -36,7 +36,6 @@ current state (built on first access after a change, then cached).
 from __future__ import annotations
 
 import math
-import numbers
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -45,13 +44,14 @@ import numpy as np
 
 from .backends import choose_backend
 from .errors import InvalidGridError, InvalidRequestError, OutOfBoundsError
-from .grid import Cell, Grid
+from .grid import Grid
 from .heuristics import HEURISTICS
 from .neighborhoods import SQRT2
 from .options import DEFAULTS as D
 from .options import PlanOptions
 from .pipeline import Outcome, to_result
 from .result import PlanResult, PlanStatus
+from .tiebreak import search_key_scale
 from .trace import SearchTrace
 
 __all__ = ["ReplanningPlanner"]
@@ -129,9 +129,10 @@ class ReplanningPlanner:
         self._snapshot: Grid | None = grid
         self._impl: Any = spec.implementation("kernel" if self.backend == "numba" else "reference")(grid, self.options)
         self._h_scale = grid.min_cost
+        self._key_scale = search_key_scale(grid, self.options)
         self._restarts = 0
         self.goal = grid.check_cell(goal, "goal")
-        self._impl.reset(self.goal, self._h_scale)
+        self._impl.reset(self.goal, self._h_scale, self._key_scale)
 
     # ------------------------------------------------------------------- state
     @property
@@ -175,7 +176,7 @@ class ReplanningPlanner:
     def set_goal(self, goal: Sequence[int]) -> None:
         """Plan to ``goal`` from now on (the next plan searches afresh)."""
         self.goal = self._template.check_cell(goal, "goal")
-        self._impl.reset(self.goal, self._h_scale)
+        self._impl.reset(self.goal, self._h_scale, self._key_scale)
 
     # ------------------------------------------------------------------ queries
     def plan(self, start: Sequence[int], *, trace: bool = False) -> PlanResult:
@@ -305,7 +306,9 @@ class ReplanningPlanner:
         if least >= self._h_scale:
             return False
         self._h_scale = float(least)
-        self._impl.reset(self.goal, self._h_scale)
+        # Keys are scaled to the least cost too (gridnav.tiebreak.search_key_scale), as in every engine.
+        self._key_scale = search_key_scale(self.grid, self.options)
+        self._impl.reset(self.goal, self._h_scale, self._key_scale)
         return True
 
     def _cells(self, cells: Any) -> np.ndarray:

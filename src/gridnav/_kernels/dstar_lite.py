@@ -23,6 +23,7 @@ state carries over from one plan call to the next: that is the replanning.
 
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -34,7 +35,8 @@ from ..neighborhoods import OFFSETS, diagonal_allowed, neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..search.dstar_lite import INF_KEY, RESTART_CELLS, RESTART_FRACTION, RESTART_WORK, SLACK_QUANTA, SLACK_RELATIVE
+from ..search.dstar_lite import INF_KEY, KM_LIMIT, RESTART_CELLS, RESTART_FRACTION, RESTART_WORK, SLACK_QUANTA, SLACK_RELATIVE
+from ..tiebreak import search_key_scale
 from ..trace import SearchTrace
 from ._jit import njit
 from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, flat_offsets, legal_move_map
@@ -69,7 +71,8 @@ N_K = 14
 # --- ``floats`` (float64) ------------------------------------------------------------------
 F_KM = 0              # the key modifier: sum of h(previous start, next start) over the robot's moves
 F_SCALE = 1           # heuristic scale (the least entry cost)
-N_F = 2
+F_KEY_SCALE = 2       # key scale (gridnav.tiebreak.search_key_scale of the map of the last fresh start)
+N_F = 3
 
 INF = np.inf
 # Room one expansion needs: a row per predecessor plus the cell itself; as many events.
@@ -237,7 +240,7 @@ def _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, s):
 
 
 @njit(cache=True, inline="always")
-def _touch(heap, pos, size, counter, s, gs, rs, h, km):
+def _touch(heap, pos, size, counter, s, gs, rs, h, km, kscale):
     """UpdateVertex(s) on the heap: U holds s, with its current key, exactly when s is inconsistent.
 
     Returns the new heap size and insertion counter, and the event: ``EV_OPEN``
@@ -246,8 +249,8 @@ def _touch(heap, pos, size, counter, s, gs, rs, h, km):
     i = pos[s]
     if gs != rs:
         m = min(gs, rs)
-        k1 = key(m + h + km)
-        k2 = key(m)
+        k1 = key(m + h + km, kscale)
+        k2 = key(m, kscale)
         if i == 0:
             size = push(heap, pos, size, k1, k2, counter, s)
             return size, counter + 1, EV_OPEN
@@ -261,10 +264,10 @@ def _touch(heap, pos, size, counter, s, gs, rs, h, km):
 
 
 @njit(cache=True)
-def _event(mp, g, rhs, ints, ev, events, kind, s, h):
+def _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h):
     """Record a trace event for ``s``: its min(g, rhs), h, their sum, and the walk's next cell."""
     m = min(g[s], rhs[s])
-    parent = _next_step(mp, g, ints, s)[0]
+    parent = _next_step(mp, g, ints, kscale, s)[0]
     return record(ev[0], ev[1], ev[2], ev[3], events, kind, s, parent, m, h, m + h)
 
 
@@ -282,6 +285,7 @@ def repair(mp, st, ints, floats, ev, cells):
     counting = ints[K_COUNTING]
     scale = floats[F_SCALE]
     km = floats[F_KM]
+    kscale = floats[F_KEY_SCALE]
     start_r = ints[K_START] // width
     start_c = ints[K_START] - start_r * width
     size = ints[K_SIZE]
@@ -293,11 +297,11 @@ def repair(mp, st, ints, floats, ev, cells):
             rhs[u] = _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, u)
         ur = u // width
         h = estimate(hcode, abs(ur - start_r), abs(u - ur * width - start_c)) * scale
-        size, counter, kind = _touch(heap, pos, size, counter, u, g[u], rhs[u], h, km)
+        size, counter, kind = _touch(heap, pos, size, counter, u, g[u], rhs[u], h, km, kscale)
         if kind == EV_OPEN:
             visited += counting
         if tracing and kind != NO_EVENT:
-            ints[K_EVENTS] = _event(mp, g, rhs, ints, ev, ints[K_EVENTS], kind, u, h)
+            ints[K_EVENTS] = _event(mp, g, rhs, ints, kscale, ev, ints[K_EVENTS], kind, u, h)
     ints[K_SIZE] = size
     ints[K_COUNTER] = counter
     ints[K_VISITED] = visited
@@ -324,6 +328,7 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
     counting = ints[K_COUNTING]
     km = floats[F_KM]
     scale = floats[F_SCALE]
+    kscale = floats[F_KEY_SCALE]
     start_r = start // width
     start_c = start - start_r * width
     capacity = heap.shape[0] - 1
@@ -355,8 +360,8 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
                 t2 = np.int64(INF_KEY)
             else:
                 k1 = m + estimate(hcode, 0, 0) * scale + km
-                t1 = key(k1) + key(k1 * SLACK_RELATIVE) + SLACK_QUANTA
-                t2 = key(m)
+                t1 = key(k1, kscale) + key(k1 * SLACK_RELATIVE, kscale) + SLACK_QUANTA
+                t2 = key(m, kscale)
         top1 = heap[ROOT, 0]
         top2 = heap[ROOT, 1]
         if not ((top1 < t1) | ((top1 == t1) & (top2 < t2))) and gs == rs:
@@ -382,18 +387,18 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
         ru = rhs[u]
         mu = min(gu, ru)
         hu = estimate(hcode, abs(ur - start_r), abs(uc - start_c)) * scale
-        n1 = key(mu + hu + km)
-        n2 = key(mu)
+        n1 = key(mu + hu + km, kscale)
+        n2 = key(mu, kscale)
         if (top1 < n1) | ((top1 == n1) & (top2 < n2)):
             _set_key(heap, pos, size, ROOT, n1, n2, counter)
             counter += 1
             if tracing:
-                events = _event(mp, g, rhs, ints, ev, events, EV_UPDATE, u, hu)
+                events = _event(mp, g, rhs, ints, kscale, ev, events, EV_UPDATE, u, hu)
             continue
         expanded += 1
         done += 1
         if tracing:
-            events = _event(mp, g, rhs, ints, ev, events, EV_EXPAND, u, hu)
+            events = _event(mp, g, rhs, ints, kscale, ev, events, EV_EXPAND, u, hu)
         c_u = cost[u] if has_cost else 1.0
         legal = moves[u]
         if gu > ru:
@@ -411,11 +416,11 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
                             rhs[s] = value
                             h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
                                          abs(uc + offsets[O_DC + k] - start_c)) * scale
-                            size, counter, kind = _touch(heap, pos, size, counter, s, g[s], value, h, km)
+                            size, counter, kind = _touch(heap, pos, size, counter, s, g[s], value, h, km, kscale)
                             if kind == EV_OPEN:
                                 visited += counting
                             if tracing and kind != NO_EVENT:
-                                events = _event(mp, g, rhs, ints, ev, events, kind, s, h)
+                                events = _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h)
         else:
             # 4) Underconsistent: forget u's cost; predecessors that relied on it look again,
             #    and u goes back into U to be lowered to its new cost.
@@ -428,16 +433,16 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
                         rhs[s] = rs_new
                         h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
                                      abs(uc + offsets[O_DC + k] - start_c)) * scale
-                        size, counter, kind = _touch(heap, pos, size, counter, s, g[s], rs_new, h, km)
+                        size, counter, kind = _touch(heap, pos, size, counter, s, g[s], rs_new, h, km, kscale)
                         if kind == EV_OPEN:
                             visited += counting
                         if tracing and kind != NO_EVENT:
-                            events = _event(mp, g, rhs, ints, ev, events, kind, s, h)
-            size, counter, kind = _touch(heap, pos, size, counter, u, INF, ru, hu, km)
+                            events = _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h)
+            size, counter, kind = _touch(heap, pos, size, counter, u, INF, ru, hu, km, kscale)
             if kind == EV_OPEN:
                 visited += counting
             if tracing and kind != NO_EVENT:
-                events = _event(mp, g, rhs, ints, ev, events, kind, u, hu)
+                events = _event(mp, g, rhs, ints, kscale, ev, events, kind, u, hu)
     ints[K_SIZE] = size
     ints[K_COUNTER] = counter
     ints[K_VISITED] = visited
@@ -447,7 +452,7 @@ def compute_shortest_path(mp, st, ints, floats, ev, budget):
 
 
 @njit(cache=True)
-def _next_step(mp, g, ints, s):
+def _next_step(mp, g, ints, kscale, s):
     """The walk's step from ``s``: the successor with the least quantised c + g (first in order),
     the move's cost and its index; -1 if no successor has a finite g."""
     moves, cost, offsets, steps = mp
@@ -462,7 +467,7 @@ def _next_step(mp, g, ints, s):
             v = s + offsets[k]
             if g[v] < INF:
                 c = steps[k] * (cost[v] if has_cost else 1.0)
-                kk = key(c + g[v])
+                kk = key(c + g[v], kscale)
                 if kk < best_key:
                     best = v
                     best_key = kk
@@ -472,7 +477,7 @@ def _next_step(mp, g, ints, s):
 
 
 @njit(cache=True)
-def walk(mp, g, ints, start, limit):
+def walk(mp, g, ints, kscale, start, limit):
     """The path start -> goal (each step to the least quantised c + g), its cost and diagonal count.
 
     Returns an empty path if the walk breaks off (a bug: the caller raises).
@@ -483,7 +488,7 @@ def walk(mp, g, ints, start, limit):
     s = start
     n = 1
     while s != goal:
-        v, c, k = _next_step(mp, g, ints, s)
+        v, c, k = _next_step(mp, g, ints, kscale, s)
         if v < 0 or n > limit:
             return np.empty((0, 2), dtype=np.int64), 0.0, 0
         s = v
@@ -495,7 +500,7 @@ def walk(mp, g, ints, start, limit):
     total = 0.0
     diagonal = 0
     for i in range(1, n):
-        v, c, k = _next_step(mp, g, ints, s)
+        v, c, k = _next_step(mp, g, ints, kscale, s)
         total = total + c
         if k >= 4:
             diagonal += 1
@@ -527,6 +532,8 @@ class DStarLiteKernel:
         self.ring = flat_offsets(8, width)[0][:8].copy()
         self.table = move_table(options.neighborhood, options.corner_cutting)
         self.min_cost = grid.min_cost
+        self._lock = threading.Lock()  # one one-shot search at a time (see search)
+        self.key_scale = search_key_scale(grid, options)
         self.ints = np.zeros(N_K, dtype=np.int64)
         self.ints[K_WIDTH] = width
         self.ints[K_NEIGHBORS] = options.neighborhood
@@ -549,6 +556,11 @@ class DStarLiteKernel:
         padded = np.ones((rows + 2, self.width), dtype=np.float64)
         padded[1:-1, 1:-1] = cost
         self.cost = padded.reshape(-1)
+
+    @property
+    def workspace_count(self) -> int:
+        """One: the search state is this object's own (see :meth:`search`)."""
+        return 1
 
     @property
     def workspace_bytes(self) -> int:
@@ -608,16 +620,23 @@ class DStarLiteKernel:
         self.heap = grown
 
     # ---------------------------------------------------------------- the search
-    def reset(self, goal: Cell, h_scale: float) -> None:
-        """Forget the search; the next :meth:`replan` searches afresh to ``goal``."""
+    def reset(self, goal: Cell, h_scale: float, key_scale: float | None = None) -> None:
+        """Forget the search; the next :meth:`replan` searches afresh to ``goal`` (keys as the reference's)."""
         self.goal = goal
         self.floats[F_SCALE] = h_scale
+        self.floats[F_KEY_SCALE] = self.key_scale if key_scale is None else key_scale
         self.started = False
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
-        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal."""
-        self.reset(goal, self.min_cost)
-        return self.replan(start, trace)
+        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal.
+
+        The search state is this object's own (a replanner keeps it between
+        plans), so threads sharing a :class:`gridnav.Planner` take turns here:
+        each gets the answer it would get alone, one query at a time.
+        """
+        with self._lock:
+            self.reset(goal, self.min_cost)
+            return self.replan(start, trace)
 
     def replan(self, start: Cell, trace: bool = False) -> Outcome:
         """Repair the search for ``start`` and walk the path (see the reference's ``replan``)."""
@@ -636,6 +655,10 @@ class DStarLiteKernel:
         elif s != ints[K_START]:
             self.floats[F_KM] += self._h(int(ints[K_START]), s)
             ints[K_START] = s
+            if self.floats[F_KM] * self.floats[F_KEY_SCALE] >= KM_LIMIT:  # as the reference: begin afresh
+                self.dropped += 1
+                self._initialize(s)
+                fresh = True
         limit = self.options.max_expansions
         deadline = None if self.options.time_limit_s is None else time.perf_counter() + self.options.time_limit_s
         cap = None if fresh or self.fresh_size is None else max(RESTART_CELLS, int(RESTART_WORK * self.fresh_size))
@@ -656,7 +679,7 @@ class DStarLiteKernel:
             status = LIMIT_REACHED if status == LIMIT_REACHED else NO_PATH
             kind = PlanStatus.LIMIT_REACHED if status == LIMIT_REACHED else PlanStatus.NO_PATH
             return Outcome(kind, expanded=expanded, visited=visited, trace=events)
-        path, total, diagonal = walk(self._mp(), self.g, ints, s, self.cells)
+        path, total, diagonal = walk(self._mp(), self.g, ints, float(self.floats[F_KEY_SCALE]), s, self.cells)
         if len(path) == 0:
             raise RuntimeError(f"D* Lite: the walk from {start} broke off; this is a bug, please report it")
         return Outcome(PlanStatus.FOUND, path, float(total), expanded, visited, events,

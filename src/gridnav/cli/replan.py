@@ -8,11 +8,13 @@ import click
 
 from ..options import OPTIONS
 from . import EXIT_NO_PATH, EXIT_OK, cli
-from ._params import CELL, ValueChoice
+
+DEFAULT_RESOLUTION = 0.1  # metres per cell of a map that has none
+from ._params import CELL, MAP, ValueChoice, load_grid, map_inputs, map_options, reserve_outputs
 
 
 @cli.command("replan-demo", short_help="A robot drives through a partly known map, replanning with D* Lite.")
-@click.argument("map_path", metavar="[MAP]", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="[MAP]", required=False, type=MAP)
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("replan-output"),
               show_default=True, help="Directory for drive.gif and replans.md (created if absent).")
 @click.option("--start", type=CELL, default=None, help="Start cell ROW,COL (default: two far-apart free cells).")
@@ -23,8 +25,6 @@ from ._params import CELL, ValueChoice
               help="Cells around the robot it senses at each step.")
 @click.option("--robot-radius", type=click.FloatRange(min=0), default=0.0, show_default=True,
               help="Robot radius in metres: obstacles are inflated by it.")
-@click.option("--resolution", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True,
-              help="Metres per cell of a map that has none (Moving AI, ASCII).")
 @click.option("--margin", type=click.FloatRange(min=0, max=1, max_open=True), default=0.05, show_default=True,
               help="Take a new path only when it is this fraction cheaper than the current one.")
 @click.option("--cost-rise", type=click.FloatRange(min=0), default=0.1, show_default=True,
@@ -33,11 +33,15 @@ from ._params import CELL, ValueChoice
 @click.option("--max-steps", type=click.IntRange(min=1), default=5000, show_default=True)
 @click.option("--frames", type=click.IntRange(min=2), default=100, show_default=True,
               help="At most this many frames in the GIF.")
-@click.option("--backend", type=ValueChoice(OPTIONS["backend"].choices()), default=OPTIONS["backend"].default,
+@map_options
+@click.option("--backend", type=ValueChoice(OPTIONS["backend"].choices), default=OPTIONS["backend"].default,
               show_default=True, help=OPTIONS["backend"].help)
-def replan_demo_command(map_path, out, start, goal, boxes, sensor_range, robot_radius, resolution, margin, cost_rise,
-                        seed, max_steps, frames, backend) -> int:
+def replan_demo_command(map_path, out, start, goal, boxes, sensor_range, robot_radius, margin, cost_rise,
+                        seed, max_steps, frames, unknown, resolution, origin, backend) -> int:
     """Drive a robot through MAP (default: a built-in warehouse) with boxes its map does not show.
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them);
+    a map without a resolution (Moving AI, ASCII) gets 0.1 m per cell unless --resolution says.
 
     At each step the robot senses the cells within --sensor-range; what differs
     from its map updates the map, the inflation and the D* Lite search locally,
@@ -54,7 +58,6 @@ def replan_demo_command(map_path, out, start, goal, boxes, sensor_range, robot_r
     from ..experiments.drive import drive, warehouse_map, warm_up, write_drive_gif
     from ..experiments.report import check_output_dir
     from ..grid import Grid
-    from ..io.atomic import atomic_write_text
     from ..robot.replanning import ReplanPolicy
 
     if (start is None) != (goal is None):
@@ -62,17 +65,17 @@ def replan_demo_command(map_path, out, start, goal, boxes, sensor_range, robot_r
     if map_path is None:
         known = warehouse_map()
     else:
-        from ..io import load_map
-
-        known = load_map(map_path)
+        known = load_grid(map_path, unknown, resolution, origin)
         if known.resolution is None:
-            known = Grid(known.blocked, known.cost, resolution, (0.0, 0.0), source=known.source)
+            known = Grid(known.blocked, known.cost, DEFAULT_RESOLUTION, (0.0, 0.0), source=known.source)
     try:
         check_output_dir(out)
     except OSError as err:
         raise click.ClickException(
             f"cannot write to --out {str(out)!r} ({err.strerror or err}); give a writable directory"
         ) from None
+    files = reserve_outputs({"--out replans.md": out / "replans.md", "--out drive.gif": out / "drive.gif"},
+                            [] if map_path is None else map_inputs(map_path))
     warm_up(backend)
     policy = ReplanPolicy(cost_rise=cost_rise, margin=margin)
     report = drive(known, start, goal, boxes=boxes, sensor_range=sensor_range, robot_radius_m=robot_radius,
@@ -83,7 +86,7 @@ def replan_demo_command(map_path, out, start, goal, boxes, sensor_range, robot_r
               f"sensor range {sensor_range} cells, robot radius {robot_radius:g} m\n\n")
     text = header + report.table()
     click.echo(text, nl=False)
-    atomic_write_text(out / "replans.md", text)
-    count = write_drive_gif(report, out / "drive.gif", max_frames=frames)
+    files["--out replans.md"].commit_text(text)
+    count = write_drive_gif(report, files["--out drive.gif"], max_frames=frames)
     click.echo(f"wrote {out / 'replans.md'} and {out / 'drive.gif'} ({count} frames)")
     return EXIT_OK if report.reached else EXIT_NO_PATH

@@ -23,7 +23,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -242,9 +242,11 @@ def drive(
     return report
 
 
-def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 100, fps: int = 8,
+def write_drive_gif(report: DriveReport, path: Any, *, max_frames: int = 100, fps: int = 8,
                     dpi: int = 64) -> int:
     """Write the drive as an animated GIF (atomically); return the number of frames.
+
+    ``path`` is a file name or a reserved :class:`gridnav.io.atomic.Output`.
 
     Black: the obstacles the robot's map had; orange: the boxes it has sensed;
     light grey: boxes it has not sensed yet; light blue: its sensor range; red:
@@ -257,7 +259,7 @@ def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 
     from matplotlib.colors import to_rgb
     from matplotlib.patches import Circle
 
-    from ..viz import COLORS, _pyplot
+    from ..viz import COLORS, _pyplot, _write
 
     plt = _pyplot()
     n = len(report.maps)
@@ -304,20 +306,13 @@ def write_drive_gif(report: DriveReport, path: str | Path, *, max_frames: int = 
         return picture, trail, ahead, sensor, robot_dot, title
 
     animation = FuncAnimation(fig, draw, frames=len(frames), blit=False)
-    target = Path(path)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=directory)
-    os.close(fd)
     try:
-        animation.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp made it private; give it a plain file's permissions
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        with tempfile.TemporaryDirectory(prefix="gridnav-drive-") as scratch:  # Pillow's writer wants a file name
+            tmp = os.path.join(scratch, "drive.gif")
+            animation.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi)
+            with open(tmp, "rb") as f:
+                data = f.read()
     finally:
         plt.close(fig)
+    _write(path, data)
     return len(frames)

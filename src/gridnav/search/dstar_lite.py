@@ -17,7 +17,9 @@ when the robot moves), on gridnav's move rules:
   cell is *consistent* when ``g(s) == rhs(s)``; the open list ``U`` holds
   exactly the inconsistent cells.
 * A cell's key is ``(min(g, rhs) + h(s_last, s) + km, min(g, rhs))``, both
-  quantised like every priority of gridnav (:mod:`gridnav.tiebreak`), ordered
+  quantised like every priority of gridnav (:mod:`gridnav.tiebreak`: the scale
+  is :func:`~gridnav.tiebreak.search_key_scale` of the first map, and of the
+  map at the time when a cost below the least one restarts the search), ordered
   lexicographically, then by insertion number (every insertion and every key
   change takes the next one). ``h(a, b)`` is the options' heuristic of the
   offsets times the heuristic scale (the least entry cost).
@@ -58,6 +60,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
 import time
 
 import numpy as np
@@ -68,11 +71,12 @@ from ..neighborhoods import neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..tiebreak import priority_key
+from ..tiebreak import priority_key, search_key_scale
 from ..trace import EXPAND, OPEN, UPDATE, SearchTrace
 from ._common import NO_PARENT, legal_moves
 
-__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY", "RESTART_FRACTION", "RESTART_CELLS", "RESTART_WORK"]
+__all__ = ["DStarLite", "SLACK_RELATIVE", "SLACK_QUANTA", "INF_KEY", "RESTART_FRACTION", "RESTART_CELLS", "RESTART_WORK",
+           "KM_LIMIT"]
 
 INF = math.inf
 # The start's first key component is raised by this much before the termination test (see above).
@@ -87,11 +91,9 @@ RESTART_CELLS = 1024
 # A repair that has expanded this times the cells the first search expanded (and RESTART_CELLS)
 # is given up for a fresh search, so a plan after any change costs at most about 1.5 fresh searches.
 RESTART_WORK = 0.5
-
-
-def quantised(value: float) -> int:
-    """:func:`gridnav.tiebreak.priority_key`, with infinity mapped to :data:`INF_KEY`."""
-    return INF_KEY if value == INF else priority_key(value)
+# km (times the key scale) at which the search begins afresh: the key scale keeps min(g, rhs) + h
+# below 2**61 quanta, so keys with km below this stay below 2**62 (INF_KEY).
+KM_LIMIT = float(2**61)
 
 
 class DStarLite:
@@ -114,6 +116,9 @@ class DStarLite:
         self.max_expansions = options.max_expansions
         self.time_limit_s = options.time_limit_s
         self.min_cost = grid.min_cost
+        self._lock = threading.Lock()  # one one-shot search at a time (see search)
+        self.key_scale = search_key_scale(grid, options)
+        self.kscale = self.key_scale
         self.goal: Cell | None = None
         self.started = False
         self.dropped = 0  # repairs given up for a fresh search (RESTART_WORK)
@@ -150,16 +155,27 @@ class DStarLite:
         return False
 
     # --------------------------------------------------------------- the search
-    def reset(self, goal: Cell, h_scale: float) -> None:
-        """Forget the search; the next :meth:`replan` searches afresh to ``goal``, ``h`` scaled by ``h_scale``."""
+    def reset(self, goal: Cell, h_scale: float, key_scale: float | None = None) -> None:
+        """Forget the search; the next :meth:`replan` searches afresh to ``goal``, ``h`` scaled by ``h_scale``.
+
+        ``key_scale`` (default: that of the first grid) multiplies values before
+        they are rounded to keys (:func:`gridnav.tiebreak.search_key_scale`).
+        """
         self.goal = goal
         self.h_scale = h_scale
+        self.kscale = self.key_scale if key_scale is None else key_scale
         self.started = False
 
     def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
-        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal."""
-        self.reset(goal, self.min_cost)
-        return self.replan(start, trace)
+        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal.
+
+        The search state is this object's own (a replanner keeps it between
+        plans), so threads sharing a :class:`gridnav.Planner` take turns here:
+        each gets the answer it would get alone, one query at a time.
+        """
+        with self._lock:
+            self.reset(goal, self.min_cost)
+            return self.replan(start, trace)
 
     def replan(self, start: Cell, trace: bool = False) -> Outcome:
         """Repair the search for ``start`` (free, in bounds) and walk the path to the goal.
@@ -179,6 +195,10 @@ class DStarLite:
             # The robot moved: the keys in U were lower bounds for the old start; km keeps them so.
             self.km += self._h(self.last, start)
             self.last = start
+            if self.km * self.kscale >= KM_LIMIT:  # keys must stay within 62 bits: begin afresh
+                self.dropped += 1
+                self._initialize(start)
+                fresh = True
         deadline = None if self.time_limit_s is None else time.perf_counter() + self.time_limit_s
         try:
             cap = None if fresh or self.fresh_size is None else max(RESTART_CELLS, int(RESTART_WORK * self.fresh_size))
@@ -246,7 +266,7 @@ class DStarLite:
         best, best_key = NO_PARENT, INF_KEY
         for v, step in self._moves(s):
             if self.g[v] < INF:
-                k = priority_key(step * self._entry_cost(v) + self.g[v])
+                k = priority_key(step * self._entry_cost(v) + self.g[v], self.kscale)
                 if k < best_key:
                     best, best_key = v, k
         return best
@@ -255,7 +275,7 @@ class DStarLite:
         m = min(self.g[s], self.rhs[s])
         if m == INF:
             return INF_KEY, INF_KEY
-        return priority_key(m + self._h(self.last, s) + self.km), priority_key(m)
+        return priority_key(m + self._h(self.last, s) + self.km, self.kscale), priority_key(m, self.kscale)
 
     def _push(self, s: Cell, key: tuple[int, int], kind: int) -> None:
         order = self.counter
@@ -296,7 +316,8 @@ class DStarLite:
         if m == INF:
             return INF_KEY, INF_KEY
         k1 = m + self._h(self.last, start) + self.km
-        return priority_key(k1) + priority_key(k1 * SLACK_RELATIVE) + SLACK_QUANTA, priority_key(m)
+        q = self.kscale
+        return priority_key(k1, q) + priority_key(k1 * SLACK_RELATIVE, q) + SLACK_QUANTA, priority_key(m, q)
 
     def _compute_shortest_path(self, start: Cell, expanded: int, cap: int | None,
                                deadline: float | None) -> tuple[PlanStatus, int]:
@@ -355,7 +376,7 @@ class DStarLite:
             for v, step in self._moves(s):
                 if self.g[v] < INF:
                     c = step * self._entry_cost(v)
-                    k = priority_key(c + self.g[v])
+                    k = priority_key(c + self.g[v], self.kscale)
                     if k < best_key:
                         best, best_key, best_c = v, k, c
             if best is None or len(path) > limit:
