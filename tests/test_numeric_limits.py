@@ -40,7 +40,7 @@ def both(grid, start, goal, **options):
 
 
 @pytest.mark.parametrize(("seed", "scale"), [(1, 1e8), (1, 1e-9), (26, 1e-10), (1, 1e-12), (1, 1e-90), (1, 1e90)])
-@pytest.mark.parametrize("algorithm", ["astar", "dijkstra", "bidirectional_astar"])
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra", "bidirectional_astar", "dstar_lite"])
 def test_cost_scale_changes_neither_the_answer_nor_the_agreement(seed, scale, algorithm):
     """Seed 1 is the issue's map (costs of 1e8 gave 1.32x the optimum with numba); on seed 26 costs
     of 1e-10 gave 1.039x with both engines under the fixed 2**-30 quantum."""

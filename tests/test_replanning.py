@@ -455,3 +455,31 @@ def test_a_change_over_much_of_the_searched_region_restarts_the_search(backend):
     d.block([tuple(int(v) for v in d.path[9])], True)  # and repaired again after that
     d.check()
     assert planner.restarts == 1
+
+
+@pytest.mark.parametrize("scale", [1e-60, 1e-9, 1e9, 1e60])
+def test_keys_follow_the_cost_scale_in_both_engines(scale):
+    """Keys are scaled to the least cell cost (gridnav.tiebreak.search_key_scale), as in every engine:
+    a map of tiny or huge costs is planned as a map of costs near 1, and the engines agree."""
+    rng = np.random.default_rng(5)
+    blocked = rng.random((30, 30)) < 0.25
+    goal, start = (29, 29), (0, 0)
+    blocked[goal] = blocked[start] = False
+    cost = rng.uniform(1, 5, blocked.shape) * scale
+    planners = [ReplanningPlanner(gridnav.Grid(blocked, cost), goal, backend=b) for b in BACKENDS]
+    for step in range(4):
+        results = [p.plan(start) for p in planners]
+        best = float(distances_to(blocked, goal, 8, "never", cost)[start])
+        for r in results:
+            assert (r.status, r.path.tolist(), r.cost, r.expanded) == \
+                (results[0].status, results[0].path.tolist(), results[0].cost, results[0].expanded)
+        if math.isinf(best):
+            assert results[0].status is PlanStatus.NO_PATH
+            break
+        assert results[0].cost == pytest.approx(best, rel=1e-9)
+        assert check_path(blocked, results[0].path, start, goal, 8, "never", cost) == pytest.approx(best, rel=1e-9)
+        cells = results[0].path[len(results[0].path) // 2:len(results[0].path) // 2 + 2]
+        cells = cells[[tuple(c) not in (goal, start) for c in cells.tolist()]]
+        blocked[cells[:, 0], cells[:, 1]] = True
+        for p in planners:
+            p.update(cells, blocked=True)
