@@ -169,6 +169,11 @@ class ReplanningPlanner:
         return self._blocked.shape  # type: ignore[return-value]
 
     @property
+    def setup_s(self) -> float:
+        """Seconds this planner spent loading its engine's compiled code (0 but for the first in a process)."""
+        return float(getattr(self._impl, "setup_s", 0.0))
+
+    @property
     def workspace_bytes(self) -> int:
         """Bytes the engine holds for its search (the compiled engine; 0 for the reference)."""
         return int(getattr(self._impl, "workspace_bytes", 0))

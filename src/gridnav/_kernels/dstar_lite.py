@@ -23,6 +23,7 @@ state carries over from one plan call to the next: that is the replanning.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 
@@ -39,7 +40,7 @@ from ..search.dstar_lite import INF_KEY, KM_LIMIT, RESTART_CELLS, RESTART_FRACTI
 from ..tiebreak import search_key_scale
 from ..trace import SearchTrace
 from ._jit import njit
-from .engine import CHUNK_EXPANSIONS, INITIAL_EVENTS, flat_offsets, legal_move_map
+from .engine import _LOADED, CHUNK_EXPANSIONS, INITIAL_EVENTS, _cache_misses, _dispatchers, flat_offsets, legal_move_map
 from .events import record
 from .heap import ROOT, before, heap_rows, pop, push, sift_up
 from .keys import estimate, key
@@ -550,6 +551,29 @@ class DStarLiteKernel:
         self.started = False
         self.dropped = 0  # repairs given up for a fresh search (RESTART_WORK)
         self._fresh = True  # g, rhs and pos hold no search
+        self.setup_compiled = False
+        self.setup_s = 0.0  # loading the compiled code, on the first instance in a process (as KernelSearch)
+        if type(self) not in _LOADED:
+            self.setup_s = self._load()
+
+    def _load(self) -> float:
+        """Plan, change and replan on a tiny map so numba loads (or compiles) every kernel; its seconds."""
+        dispatchers = _dispatchers(type(self))
+        misses = _cache_misses(dispatchers)
+        began = time.perf_counter()
+        _LOADED.add(type(self))  # first, so the tiny instance below does not load again
+        try:
+            unlimited = dataclasses.replace(self.options, max_expansions=None, time_limit_s=None)
+            tiny = type(self)(Grid(np.zeros((4, 4), dtype=bool)), unlimited)
+            tiny.search((0, 0), (3, 3))
+            tiny.change(np.array([[1, 1]], dtype=np.int64), np.array([True]), None)
+            tiny.replan((0, 1))
+        except BaseException:
+            _LOADED.discard(type(self))
+            raise
+        seconds = time.perf_counter() - began
+        self.setup_compiled = _cache_misses(dispatchers) > misses
+        return seconds
 
     def _allocate_costs(self, cost: np.ndarray) -> None:
         rows, cols = self.shape
