@@ -773,9 +773,9 @@ class DStarLiteKernel:
 
     def _events(self) -> SearchTrace:
         n = int(self.ints[K_EVENTS])
-        trace = SearchTrace(self.shape, self.ev_kind[:n], self._unpad(self.ev_cell[:n]),
-                            self._unpad(self.ev_parent[:n]), self.ev_value[:n, 0], self.ev_value[:n, 1],
-                            self.ev_value[:n, 2])
+        values = self.ev_value[:n].copy()  # the trace owns its arrays: the buffers are reused by the next plan
+        trace = SearchTrace(self.shape, self.ev_kind[:n].copy(), self._unpad(self.ev_cell[:n]),
+                            self._unpad(self.ev_parent[:n]), values[:, 0], values[:, 1], values[:, 2])
         if len(self.ev_kind) > 16 * INITIAL_EVENTS:
             self._drop_events()
         return trace
