@@ -276,3 +276,8 @@ register_algorithm(AlgorithmSpec(
     notes="on cost grids pricing a segment walks its cells anyway, so it checks line of sight when it relaxes, "
           "as Theta* does",
 ))
+register_algorithm(AlgorithmSpec(
+    "dstar_lite", "D* Lite: searches from the goal and repairs its values when the map changes (gridnav.ReplanningPlanner)",
+    reference="gridnav.search.dstar_lite:DStarLite", kernel="gridnav._kernels.dstar_lite:DStarLiteKernel",
+    optimality="weighted", stateful=True,
+))

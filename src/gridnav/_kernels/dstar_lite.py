@@ -1,0 +1,786 @@
+"""Compiled D* Lite on a padded grid that changes: the legal-move bytes are updated in place.
+
+Every rule is the one of the reference (:mod:`gridnav.search.dstar_lite`),
+restated for flat arrays (the padded layout of :mod:`gridnav._kernels.engine`):
+
+* ``moves[i]``: bit ``k`` set when move ``k`` of
+  :data:`gridnav.neighborhoods.OFFSETS` is legal from cell ``i``, exactly
+  :func:`gridnav._kernels.engine.legal_move_map`; a map change rewrites the
+  bytes of the 3x3 neighbourhood of each changed cell (:func:`touch_cells`),
+  never the whole map. ``free[i]`` is the padded free mask it is read from.
+* ``g`` and ``rhs`` per cell; the open list ``U`` is the binary heap of
+  :mod:`gridnav._kernels.heap` on rows ``(k1, k2, insertion number, cell)``
+  with ``pos[cell]`` its row (0: not in ``U``), so a key is raised or lowered
+  in place and a cell is removed from the middle. Any exact priority queue on
+  the same strict order pops the same sequence, so this pops what the
+  reference's heap with stale rows pops.
+
+A search state lives in its arrays (``ints`` holds the counters, the heap
+size and the insertion counter; ``floats`` the key modifier ``km``), so a
+plan call can stop (budget, full heap, full trace buffers) and resume, and the
+state carries over from one plan call to the next: that is the replanning.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+
+import numpy as np
+
+from ..geometry import king_length
+from ..grid import Cell, Grid
+from ..heuristics import HEURISTICS
+from ..neighborhoods import OFFSETS, diagonal_allowed, neighbor_offsets
+from ..options import PlanOptions
+from ..pipeline import Outcome
+from ..result import PlanStatus
+from ..search.dstar_lite import INF_KEY, KM_LIMIT, RESTART_CELLS, RESTART_FRACTION, RESTART_WORK, SLACK_QUANTA, SLACK_RELATIVE
+from ..tiebreak import search_key_scale
+from ..trace import SearchTrace
+from ._jit import njit
+from .engine import _LOADED, CHUNK_EXPANSIONS, INITIAL_EVENTS, _cache_misses, _dispatchers, flat_offsets, legal_move_map
+from .events import record
+from .heap import ROOT, before, heap_rows, pop, push, sift_up
+from .keys import estimate, key
+from .layout import (
+    EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, O_DC, O_DR, PAUSED, TRACE_FULL,
+)
+
+__all__ = [
+    "DStarLiteKernel", "move_table", "touch_cells", "release_cells", "compute_shortest_path", "repair", "walk",
+    "BYTES_PER_CELL",
+]
+
+# --- ``ints`` (int64) --------------------------------------------------------------------
+K_START = 0           # padded index of the last start: the keys in U are relative to it
+K_GOAL = 1            # padded index of the goal
+K_WIDTH = 2           # padded width (cols + 2)
+K_NEIGHBORS = 3       # 4 or 8
+K_HEURISTIC = 4       # heuristic code
+K_HAS_COST = 5        # 1: the cost array holds entry costs
+K_MAX_EXPANSIONS = 6  # -1: no limit (per plan call)
+K_TRACE = 7           # 1: record events
+K_COUNTING = 8        # 1 in a plan call: entries into U count as visited (0 during a map change)
+K_EXPANDED = 9        # expansions in this plan call
+K_VISITED = 10        # entries into U in this plan call
+K_COUNTER = 11        # insertion numbers handed out so far
+K_SIZE = 12           # rows in the heap
+K_EVENTS = 13         # trace events recorded in this plan call
+N_K = 14
+# --- ``floats`` (float64) ------------------------------------------------------------------
+F_KM = 0              # the key modifier: sum of h(previous start, next start) over the robot's moves
+F_SCALE = 1           # heuristic scale (the least entry cost)
+F_KEY_SCALE = 2       # key scale (gridnav.tiebreak.search_key_scale of the map of the last fresh start)
+N_F = 3
+
+INF = np.inf
+# Room one expansion needs: a row per predecessor plus the cell itself; as many events.
+ROWS_PER_EXPANSION = 10
+EVENTS_PER_STEP = 10
+INITIAL_HEAP_ROWS = 1024
+# moves, free, g, rhs, pos, mark (the cost array adds 8 when the map has costs).
+BYTES_PER_CELL = 1 + 1 + 8 + 8 + 4 + 1
+
+
+# ------------------------------------------------------------------------ the legal-move bytes
+def move_table(neighborhood: int, corner_cutting: str) -> np.ndarray:
+    """``table[p]``: the legal-move byte of a free cell whose 8 neighbours are free as the bits of ``p`` say.
+
+    Bit ``k`` of ``p`` is neighbour ``k`` of :data:`gridnav.neighborhoods.OFFSETS`
+    (all eight); bit ``k`` of ``table[p]`` is move ``k`` of the neighbourhood:
+    target free and, for a diagonal, the corner rule met by its side cells.
+    """
+    order = [(dr, dc) for dr, dc, _ in OFFSETS]
+    table = np.zeros(256, dtype=np.uint8)
+    for p in range(256):
+        free = [bool(p >> k & 1) for k in range(8)]
+        bits = 0
+        for k, (dr, dc, _) in enumerate(neighbor_offsets(neighborhood)):
+            if not free[k]:
+                continue
+            if dr and dc and not diagonal_allowed(free[order.index((dr, 0))], free[order.index((0, dc))],
+                                                  corner_cutting):
+                continue
+            bits |= 1 << k
+        table[p] = bits
+    return table
+
+
+@njit(cache=True)
+def touch_cells(index, width, rows, cols, mark, free, moves, ring, table, g, rhs):
+    """The cells within one step of the padded map cells ``index``: their legal-move bytes refreshed.
+
+    Returns the distinct cells (unordered; each marked in ``mark``, one byte
+    per padded cell, zero elsewhere), how many of them the search has reached
+    (a finite ``g`` or ``rhs``), and the least and greatest of them. Cells of
+    the blocked ring around the map may be among them: their byte stays 0 and
+    their ``g`` and ``rhs`` infinite, so repairing them changes nothing.
+    """
+    out = np.empty(9 * index.shape[0], dtype=np.int64)
+    n = 0
+    reached = 0
+    lo = mark.shape[0]
+    hi = 0
+    for j in range(index.shape[0]):
+        i = index[j]
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                v = i + dr * width + dc
+                if mark[v] == 0:
+                    mark[v] = 1
+                    out[n] = v
+                    n += 1
+                    lo = min(lo, v)
+                    hi = max(hi, v)
+                    if free[v]:
+                        p = 0
+                        for k in range(8):
+                            p |= free[v + ring[k]] << k
+                        moves[v] = table[p]
+                    else:
+                        moves[v] = 0
+                    if g[v] < INF or rhs[v] < INF:
+                        reached += 1
+    return out[:n], reached, lo, hi
+
+
+@njit(cache=True)
+def release_cells(cells, lo, hi, mark, ordered):
+    """Clear the marks of :func:`touch_cells`; with ``ordered``, return the cells in row-major order."""
+    n = cells.shape[0]
+    if not ordered:
+        for j in range(n):
+            mark[cells[j]] = 0
+        return cells
+    if n * 16 < hi - lo:  # few cells over a wide span: sort them
+        out = np.sort(cells)
+        for j in range(n):
+            mark[out[j]] = 0
+        return out
+    out = np.empty(n, dtype=np.int64)  # many: read them off the marks in order
+    m = 0
+    for v in range(lo, hi + 1):
+        if mark[v]:
+            mark[v] = 0
+            out[m] = v
+            m += 1
+    return out
+
+
+# ---------------------------------------------------------------------------- heap helpers
+@njit(cache=True)
+def _sift_down(heap, pos, size, i, fkey, hkey, order, cell):
+    """Place a row at the hole ``i``: move smaller children up until the row's place is found."""
+    while True:
+        child = 2 * i
+        if child > size:
+            break
+        right = child + 1
+        if right <= size and before(heap[right, 0], heap[right, 1], heap[right, 2],
+                                    heap[child, 0], heap[child, 1], heap[child, 2]):
+            child = right
+        if not before(heap[child, 0], heap[child, 1], heap[child, 2], fkey, hkey, order):
+            break
+        heap[i, 0] = heap[child, 0]
+        heap[i, 1] = heap[child, 1]
+        heap[i, 2] = heap[child, 2]
+        heap[i, 3] = heap[child, 3]
+        pos[heap[child, 3]] = i
+        i = child
+    heap[i, 0] = fkey
+    heap[i, 1] = hkey
+    heap[i, 2] = order
+    heap[i, 3] = cell
+    pos[cell] = i
+
+
+@njit(cache=True)
+def _set_key(heap, pos, size, i, fkey, hkey, order):
+    """Give row ``i`` a new key (higher or lower) and restore the heap order."""
+    cell = heap[i, 3]
+    if before(fkey, hkey, order, heap[i, 0], heap[i, 1], heap[i, 2]):
+        sift_up(heap, pos, i, fkey, hkey, order, cell)
+    else:
+        _sift_down(heap, pos, size, i, fkey, hkey, order, cell)
+
+
+@njit(cache=True)
+def _remove(heap, pos, size, i):
+    """Take row ``i`` out of a heap of ``size`` rows; return the new size."""
+    pos[heap[i, 3]] = 0
+    last = size
+    size -= 1
+    if i == last:
+        return size
+    f, h, o, c = heap[last, 0], heap[last, 1], heap[last, 2], heap[last, 3]
+    if i > ROOT and before(f, h, o, heap[i >> 1, 0], heap[i >> 1, 1], heap[i >> 1, 2]):
+        sift_up(heap, pos, i, f, h, o, c)
+    else:
+        _sift_down(heap, pos, size, i, f, h, o, c)
+    return size
+
+
+# ------------------------------------------------------------------------------ the steps
+NO_EVENT = -1
+
+
+@njit(cache=True, inline="always")
+def _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, s):
+    """min over s' in Succ(s) of c(s, s') + g(s')."""
+    best = INF
+    legal = moves[s]
+    for k in range(n_nbrs):
+        if (legal >> k) & 1:
+            v = s + offsets[k]
+            value = g[v] + steps[k] * (cost[v] if has_cost else 1.0)
+            if value < best:
+                best = value
+    return best
+
+
+@njit(cache=True, inline="always")
+def _touch(heap, pos, size, counter, s, gs, rs, h, km, kscale):
+    """UpdateVertex(s) on the heap: U holds s, with its current key, exactly when s is inconsistent.
+
+    Returns the new heap size and insertion counter, and the event: ``EV_OPEN``
+    (inserted), ``EV_UPDATE`` (key changed) or ``NO_EVENT`` (unchanged, or removed).
+    """
+    i = pos[s]
+    if gs != rs:
+        m = min(gs, rs)
+        k1 = key(m + h + km, kscale)
+        k2 = key(m, kscale)
+        if i == 0:
+            size = push(heap, pos, size, k1, k2, counter, s)
+            return size, counter + 1, EV_OPEN
+        if k1 != heap[i, 0] or k2 != heap[i, 1]:
+            _set_key(heap, pos, size, i, k1, k2, counter)
+            return size, counter + 1, EV_UPDATE
+        return size, counter, NO_EVENT
+    if i != 0:
+        size = _remove(heap, pos, size, i)
+    return size, counter, NO_EVENT
+
+
+@njit(cache=True)
+def _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h):
+    """Record a trace event for ``s``: its min(g, rhs), h, their sum, and the walk's next cell."""
+    m = min(g[s], rhs[s])
+    parent = _next_step(mp, g, ints, kscale, s)[0]
+    return record(ev[0], ev[1], ev[2], ev[3], events, kind, s, parent, m, h, m + h)
+
+
+@njit(cache=True)
+def repair(mp, st, ints, floats, ev, cells):
+    """After a map change: rhs and UpdateVertex for ``cells`` (padded, row-major), the goal's rhs kept."""
+    moves, cost, offsets, steps = mp
+    g, rhs, pos, heap = st
+    goal = ints[K_GOAL]
+    width = ints[K_WIDTH]
+    n_nbrs = ints[K_NEIGHBORS]
+    hcode = ints[K_HEURISTIC]
+    has_cost = ints[K_HAS_COST] != 0
+    tracing = ints[K_TRACE] != 0
+    counting = ints[K_COUNTING]
+    scale = floats[F_SCALE]
+    km = floats[F_KM]
+    kscale = floats[F_KEY_SCALE]
+    start_r = ints[K_START] // width
+    start_c = ints[K_START] - start_r * width
+    size = ints[K_SIZE]
+    counter = ints[K_COUNTER]
+    visited = ints[K_VISITED]
+    for j in range(cells.shape[0]):
+        u = cells[j]
+        if u != goal:
+            rhs[u] = _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, u)
+        ur = u // width
+        h = estimate(hcode, abs(ur - start_r), abs(u - ur * width - start_c)) * scale
+        size, counter, kind = _touch(heap, pos, size, counter, u, g[u], rhs[u], h, km, kscale)
+        if kind == EV_OPEN:
+            visited += counting
+        if tracing and kind != NO_EVENT:
+            ints[K_EVENTS] = _event(mp, g, rhs, ints, kscale, ev, ints[K_EVENTS], kind, u, h)
+    ints[K_SIZE] = size
+    ints[K_COUNTER] = counter
+    ints[K_VISITED] = visited
+
+
+@njit(cache=True)
+def compute_shortest_path(mp, st, ints, floats, ev, budget):
+    """ComputeShortestPath for the start ``ints[K_START]``; resumable.
+
+    Returns ``FOUND`` when the start is consistent and no key in U is below its
+    key (a path exists when ``g[start]`` is finite), else ``LIMIT_REACHED``,
+    ``PAUSED`` (``budget`` expansions done), ``HEAP_FULL`` or ``TRACE_FULL``.
+    """
+    moves, cost, offsets, steps = mp
+    g, rhs, pos, heap = st
+    start = ints[K_START]
+    goal = ints[K_GOAL]
+    width = ints[K_WIDTH]
+    n_nbrs = ints[K_NEIGHBORS]
+    hcode = ints[K_HEURISTIC]
+    has_cost = ints[K_HAS_COST] != 0
+    max_exp = ints[K_MAX_EXPANSIONS]
+    tracing = ints[K_TRACE] != 0
+    counting = ints[K_COUNTING]
+    km = floats[F_KM]
+    scale = floats[F_SCALE]
+    kscale = floats[F_KEY_SCALE]
+    start_r = start // width
+    start_c = start - start_r * width
+    capacity = heap.shape[0] - 1
+    room = ev[0].shape[0] - EVENTS_PER_STEP
+    size = ints[K_SIZE]
+    counter = ints[K_COUNTER]
+    visited = ints[K_VISITED]
+    expanded = ints[K_EXPANDED]
+    events = ints[K_EVENTS]
+    done = 0
+    # The threshold (the start's key with the slack), recomputed when the start's values change.
+    t_g = np.nan
+    t_rhs = np.nan
+    t1 = np.int64(0)
+    t2 = np.int64(0)
+    while True:
+        # 1) Stop once the start is consistent and no key in U is below its key (with the slack).
+        if size == 0:
+            status = FOUND
+            break
+        gs = g[start]
+        rs = rhs[start]
+        if not (gs == t_g and rs == t_rhs):
+            t_g = gs
+            t_rhs = rs
+            m = min(gs, rs)
+            if m == INF:
+                t1 = np.int64(INF_KEY)
+                t2 = np.int64(INF_KEY)
+            else:
+                k1 = m + estimate(hcode, 0, 0) * scale + km
+                t1 = key(k1, kscale) + key(k1 * SLACK_RELATIVE, kscale) + SLACK_QUANTA
+                t2 = key(m, kscale)
+        top1 = heap[ROOT, 0]
+        top2 = heap[ROOT, 1]
+        if not ((top1 < t1) | ((top1 == t1) & (top2 < t2))) and gs == rs:
+            status = FOUND
+            break
+        if max_exp >= 0 and expanded >= max_exp:
+            status = LIMIT_REACHED
+            break
+        if done >= budget:
+            status = PAUSED
+            break
+        if size + ROWS_PER_EXPANSION > capacity:
+            status = HEAP_FULL
+            break
+        if tracing and events > room:
+            status = TRACE_FULL
+            break
+        u = heap[ROOT, 3]
+        ur = u // width
+        uc = u - ur * width
+        # 2) A key computed before the robot moved is a lower bound: refresh it and look again.
+        gu = g[u]
+        ru = rhs[u]
+        mu = min(gu, ru)
+        hu = estimate(hcode, abs(ur - start_r), abs(uc - start_c)) * scale
+        n1 = key(mu + hu + km, kscale)
+        n2 = key(mu, kscale)
+        if (top1 < n1) | ((top1 == n1) & (top2 < n2)):
+            _set_key(heap, pos, size, ROOT, n1, n2, counter)
+            counter += 1
+            if tracing:
+                events = _event(mp, g, rhs, ints, kscale, ev, events, EV_UPDATE, u, hu)
+            continue
+        expanded += 1
+        done += 1
+        if tracing:
+            events = _event(mp, g, rhs, ints, kscale, ev, events, EV_EXPAND, u, hu)
+        c_u = cost[u] if has_cost else 1.0
+        legal = moves[u]
+        if gu > ru:
+            # 3) Overconsistent: u's cost to the goal is now known; its predecessors may improve.
+            g[u] = ru
+            pop(heap, pos, size)
+            size -= 1
+            pos[u] = 0
+            for k in range(n_nbrs):
+                if (legal >> k) & 1:
+                    s = u + offsets[k]
+                    if s != goal:
+                        value = ru + steps[k] * c_u
+                        if value < rhs[s]:
+                            rhs[s] = value
+                            h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
+                                         abs(uc + offsets[O_DC + k] - start_c)) * scale
+                            size, counter, kind = _touch(heap, pos, size, counter, s, g[s], value, h, km, kscale)
+                            if kind == EV_OPEN:
+                                visited += counting
+                            if tracing and kind != NO_EVENT:
+                                events = _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h)
+        else:
+            # 4) Underconsistent: forget u's cost; predecessors that relied on it look again,
+            #    and u goes back into U to be lowered to its new cost.
+            g[u] = INF
+            for k in range(n_nbrs):
+                if (legal >> k) & 1:
+                    s = u + offsets[k]
+                    if s != goal and rhs[s] == gu + steps[k] * c_u:
+                        rs_new = _best(moves, cost, offsets, steps, has_cost, n_nbrs, g, s)
+                        rhs[s] = rs_new
+                        h = estimate(hcode, abs(ur + offsets[O_DR + k] - start_r),
+                                     abs(uc + offsets[O_DC + k] - start_c)) * scale
+                        size, counter, kind = _touch(heap, pos, size, counter, s, g[s], rs_new, h, km, kscale)
+                        if kind == EV_OPEN:
+                            visited += counting
+                        if tracing and kind != NO_EVENT:
+                            events = _event(mp, g, rhs, ints, kscale, ev, events, kind, s, h)
+            size, counter, kind = _touch(heap, pos, size, counter, u, INF, ru, hu, km, kscale)
+            if kind == EV_OPEN:
+                visited += counting
+            if tracing and kind != NO_EVENT:
+                events = _event(mp, g, rhs, ints, kscale, ev, events, kind, u, hu)
+    ints[K_SIZE] = size
+    ints[K_COUNTER] = counter
+    ints[K_VISITED] = visited
+    ints[K_EXPANDED] = expanded
+    ints[K_EVENTS] = events
+    return status
+
+
+@njit(cache=True)
+def _next_step(mp, g, ints, kscale, s):
+    """The walk's step from ``s``: the successor with the least quantised c + g (first in order),
+    the move's cost and its index; -1 if no successor has a finite g."""
+    moves, cost, offsets, steps = mp
+    has_cost = ints[K_HAS_COST] != 0
+    best = -1
+    best_key = np.int64(INF_KEY)
+    best_c = 0.0
+    best_k = 0
+    legal = moves[s]
+    for k in range(ints[K_NEIGHBORS]):
+        if (legal >> k) & 1:
+            v = s + offsets[k]
+            if g[v] < INF:
+                c = steps[k] * (cost[v] if has_cost else 1.0)
+                kk = key(c + g[v], kscale)
+                if kk < best_key:
+                    best = v
+                    best_key = kk
+                    best_c = c
+                    best_k = k
+    return best, best_c, best_k
+
+
+@njit(cache=True)
+def walk(mp, g, ints, kscale, start, limit):
+    """The path start -> goal (each step to the least quantised c + g), its cost and diagonal count.
+
+    Returns an empty path if the walk breaks off (a bug: the caller raises).
+    """
+    width = ints[K_WIDTH]
+    goal = ints[K_GOAL]
+    # Two passes: count the cells, then write them (no buffer sized by the map).
+    s = start
+    n = 1
+    while s != goal:
+        v, c, k = _next_step(mp, g, ints, kscale, s)
+        if v < 0 or n > limit:
+            return np.empty((0, 2), dtype=np.int64), 0.0, 0
+        s = v
+        n += 1
+    path = np.empty((n, 2), dtype=np.int64)
+    s = start
+    path[0, 0] = s // width - 1
+    path[0, 1] = s % width - 1
+    total = 0.0
+    diagonal = 0
+    for i in range(1, n):
+        v, c, k = _next_step(mp, g, ints, kscale, s)
+        total = total + c
+        if k >= 4:
+            diagonal += 1
+        s = v
+        path[i, 0] = s // width - 1
+        path[i, 1] = s % width - 1
+    return path, total, diagonal
+
+
+# ------------------------------------------------------------------------------ the driver
+class DStarLiteKernel:
+    """Compiled D* Lite on a private, changeable copy of one grid; the interface of
+    :class:`gridnav.search.dstar_lite.DStarLite`."""
+
+    def __init__(self, grid: Grid, options: PlanOptions):
+        rows, cols = grid.shape
+        self.shape = grid.shape
+        self.options = options
+        self.width = width = cols + 2
+        self.cells = cells = (rows + 2) * width
+        free = np.zeros((rows + 2, width), dtype=np.uint8)
+        free[1:-1, 1:-1] = ~grid.blocked
+        self.free = free.reshape(-1)
+        self.moves = legal_move_map(grid.blocked, options.neighborhood, options.corner_cutting).reshape(-1)
+        self.cost = np.zeros(1, dtype=np.float64)
+        if grid.cost is not None:
+            self._allocate_costs(grid.cost)
+        self.offsets, self.steps = flat_offsets(options.neighborhood, width)
+        self.ring = flat_offsets(8, width)[0][:8].copy()
+        self.table = move_table(options.neighborhood, options.corner_cutting)
+        self.min_cost = grid.min_cost
+        self._lock = threading.Lock()  # one one-shot search at a time (see search)
+        self.key_scale = search_key_scale(grid, options)
+        self.ints = np.zeros(N_K, dtype=np.int64)
+        self.ints[K_WIDTH] = width
+        self.ints[K_NEIGHBORS] = options.neighborhood
+        self.ints[K_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
+        self.ints[K_HAS_COST] = 0 if grid.cost is None else 1
+        self.floats = np.zeros(N_F, dtype=np.float64)
+        self.g = np.full(cells, INF)
+        self.rhs = np.full(cells, INF)
+        self.pos = np.zeros(cells, dtype=np.int32)
+        self.mark = np.zeros(cells, dtype=np.uint8)  # scratch of near_cells, all zero between calls
+        self.heap = heap_rows(INITIAL_HEAP_ROWS)
+        self._drop_events()
+        self.goal: Cell | None = None
+        self.started = False
+        self.dropped = 0  # repairs given up for a fresh search (RESTART_WORK)
+        self._fresh = True  # g, rhs and pos hold no search
+        self.setup_compiled = False
+        self.setup_s = 0.0  # loading the compiled code, on the first instance in a process (as KernelSearch)
+        if type(self) not in _LOADED:
+            self.setup_s = self._load()
+
+    def _load(self) -> float:
+        """Plan, change and replan on a tiny map so numba loads (or compiles) every kernel; its seconds."""
+        dispatchers = _dispatchers(type(self))
+        misses = _cache_misses(dispatchers)
+        began = time.perf_counter()
+        _LOADED.add(type(self))  # first, so the tiny instance below does not load again
+        try:
+            unlimited = dataclasses.replace(self.options, max_expansions=None, time_limit_s=None)
+            tiny = type(self)(Grid(np.zeros((4, 4), dtype=bool)), unlimited)
+            tiny.search((0, 0), (3, 3))
+            tiny.change(np.array([[1, 1]], dtype=np.int64), np.array([True]), None)
+            tiny.replan((0, 1))
+        except BaseException:
+            _LOADED.discard(type(self))
+            raise
+        seconds = time.perf_counter() - began
+        self.setup_compiled = _cache_misses(dispatchers) > misses
+        return seconds
+
+    def _allocate_costs(self, cost: np.ndarray) -> None:
+        rows, cols = self.shape
+        padded = np.ones((rows + 2, self.width), dtype=np.float64)
+        padded[1:-1, 1:-1] = cost
+        self.cost = padded.reshape(-1)
+
+    @property
+    def workspace_count(self) -> int:
+        """One: the search state is this object's own (see :meth:`search`)."""
+        return 1
+
+    @property
+    def workspace_bytes(self) -> int:
+        """Bytes held: the per-cell arrays, the cost array if any, the heap as grown so far."""
+        arrays = [self.moves, self.free, self.g, self.rhs, self.pos, self.mark, self.heap]
+        if self.ints[K_HAS_COST]:
+            arrays.append(self.cost)
+        return int(sum(a.nbytes for a in arrays))
+
+    def _pad(self, cell: Cell) -> int:
+        return (cell[0] + 1) * self.width + cell[1] + 1
+
+    def _mp(self):
+        return self.moves, self.cost, self.offsets, self.steps
+
+    def _st(self):
+        return self.g, self.rhs, self.pos, self.heap
+
+    def _ev(self):
+        return self.ev_kind, self.ev_cell, self.ev_parent, self.ev_value
+
+    # ------------------------------------------------------------------ the map
+    def change(self, cells: np.ndarray, blocked: np.ndarray, cost: np.ndarray | None) -> bool:
+        """Set ``cells`` ((K, 2), distinct, row-major) to ``blocked`` (and ``cost``); repair locally,
+        or drop the search (return True) as the reference does."""
+        index = (cells[:, 0] + 1) * self.width + cells[:, 1] + 1
+        if cost is not None:
+            if not self.ints[K_HAS_COST]:
+                self._allocate_costs(np.ones(self.shape))
+                self.ints[K_HAS_COST] = 1
+            self.cost[index] = cost
+        self.free[index] = ~blocked
+        near, reached, lo, hi = touch_cells(index, self.width, self.shape[0], self.shape[1], self.mark, self.free,
+                                            self.moves, self.ring, self.table, self.g, self.rhs)
+        restart = self.started and reached > max(RESTART_CELLS, RESTART_FRACTION * self.searched)
+        near = release_cells(near, lo, hi, self.mark, self.started and not restart)
+        if not self.started:
+            return False
+        if restart:
+            self.started = False
+            return True
+        self._grow_heap(len(near))
+        self.ints[K_COUNTING] = 0
+        self.ints[K_TRACE] = 0
+        repair(self._mp(), self._st(), self.ints, self.floats, self._ev(), near)
+        return False
+
+    def _grow_heap(self, extra: int) -> None:
+        size = int(self.ints[K_SIZE])
+        capacity = self.heap.shape[0] - 1
+        if size + extra + ROWS_PER_EXPANSION <= capacity:
+            return
+        while size + extra + ROWS_PER_EXPANSION > capacity:
+            capacity *= 2
+        grown = heap_rows(capacity)
+        grown[1:size + 1] = self.heap[1:size + 1]
+        self.heap = grown
+
+    # ---------------------------------------------------------------- the search
+    def reset(self, goal: Cell, h_scale: float, key_scale: float | None = None) -> None:
+        """Forget the search; the next :meth:`replan` searches afresh to ``goal`` (keys as the reference's)."""
+        self.goal = goal
+        self.floats[F_SCALE] = h_scale
+        self.floats[F_KEY_SCALE] = self.key_scale if key_scale is None else key_scale
+        self.started = False
+
+    def search(self, start: Cell, goal: Cell, trace: bool = False) -> Outcome:
+        """One plan from ``start`` to ``goal`` (free, in-bounds cells): a fresh search from the goal.
+
+        The search state is this object's own (a replanner keeps it between
+        plans), so threads sharing a :class:`gridnav.Planner` take turns here:
+        each gets the answer it would get alone, one query at a time.
+        """
+        with self._lock:
+            self.reset(goal, self.min_cost)
+            return self.replan(start, trace)
+
+    def replan(self, start: Cell, trace: bool = False) -> Outcome:
+        """Repair the search for ``start`` and walk the path (see the reference's ``replan``)."""
+        ints = self.ints
+        s = self._pad(start)
+        ints[K_COUNTING] = 1
+        ints[K_EXPANDED] = 0
+        ints[K_VISITED] = 0
+        ints[K_EVENTS] = 0
+        ints[K_TRACE] = 1 if trace else 0
+        if trace and len(self.ev_kind) == 0:
+            self._resize_events(INITIAL_EVENTS)
+        fresh = not self.started
+        if fresh:
+            self._initialize(s)
+        elif s != ints[K_START]:
+            self.floats[F_KM] += self._h(int(ints[K_START]), s)
+            ints[K_START] = s
+            if self.floats[F_KM] * self.floats[F_KEY_SCALE] >= KM_LIMIT:  # as the reference: begin afresh
+                self.dropped += 1
+                self._initialize(s)
+                fresh = True
+        limit = self.options.max_expansions
+        deadline = None if self.options.time_limit_s is None else time.perf_counter() + self.options.time_limit_s
+        cap = None if fresh or self.fresh_size is None else max(RESTART_CELLS, int(RESTART_WORK * self.fresh_size))
+        status = self._run(limit if cap is None else cap if limit is None else min(limit, cap), deadline)
+        first = int(ints[K_EXPANDED])
+        self.searched += first
+        if status == LIMIT_REACHED and cap is not None and first >= cap and not (limit is not None and first >= limit):
+            # Repairing costs more than searching afresh would: do that (as the reference does).
+            self.dropped += 1
+            self._initialize(s)
+            status = self._run(limit, deadline)
+            self.searched = int(ints[K_EXPANDED]) - first
+        if status == FOUND and self.fresh_size is None:
+            self.fresh_size = self.searched
+        events = self._events() if trace else None
+        expanded, visited = int(ints[K_EXPANDED]), int(ints[K_VISITED])
+        if status != FOUND or not self.g[s] < INF:
+            status = LIMIT_REACHED if status == LIMIT_REACHED else NO_PATH
+            kind = PlanStatus.LIMIT_REACHED if status == LIMIT_REACHED else PlanStatus.NO_PATH
+            return Outcome(kind, expanded=expanded, visited=visited, trace=events)
+        path, total, diagonal = walk(self._mp(), self.g, ints, float(self.floats[F_KEY_SCALE]), s, self.cells)
+        if len(path) == 0:
+            raise RuntimeError(f"D* Lite: the walk from {start} broke off; this is a bug, please report it")
+        return Outcome(PlanStatus.FOUND, path, float(total), expanded, visited, events,
+                       length=king_length(len(path) - 1 - diagonal, diagonal))
+
+    def _h(self, a: int, b: int) -> float:
+        w = self.width
+        code = HEURISTICS[self.options.effective_heuristic].function
+        return code(abs(a // w - b // w), abs(a % w - b % w)) * float(self.floats[F_SCALE])
+
+    def _initialize(self, start: int) -> None:
+        """Initialize(): every g and rhs infinite but the goal's rhs; the goal opens the search."""
+        ints = self.ints
+        if not self._fresh:
+            self.g.fill(INF)
+            self.rhs.fill(INF)
+            size = int(ints[K_SIZE])
+            self.pos[self.heap[1:size + 1, 3]] = 0
+        ints[K_SIZE] = 0
+        ints[K_COUNTER] = 0
+        self.floats[F_KM] = 0.0
+        ints[K_START] = start
+        self.searched = 0
+        self.fresh_size: int | None = None
+        goal = self._pad(self.goal)
+        ints[K_GOAL] = goal
+        self.rhs[goal] = 0.0
+        self.started = True
+        self._fresh = False
+        repair(self._mp(), self._st(), ints, self.floats, self._ev(), np.array([goal], dtype=np.int64))
+
+    def _run(self, max_expansions: int | None, deadline: float | None) -> int:
+        self.ints[K_MAX_EXPANSIONS] = -1 if max_expansions is None else max_expansions
+        if deadline is None:
+            return self._step(2**62)
+        status = self._step(0)
+        while status == PAUSED:
+            if time.perf_counter() > deadline:
+                return LIMIT_REACHED
+            status = self._step(CHUNK_EXPANSIONS)
+        return status
+
+    def _step(self, budget: int) -> int:
+        while True:
+            status = compute_shortest_path(self._mp(), self._st(), self.ints, self.floats, self._ev(), budget)
+            if status == HEAP_FULL:
+                self._grow_heap(ROWS_PER_EXPANSION)
+            elif status == TRACE_FULL:
+                self._resize_events(2 * len(self.ev_kind))
+            else:
+                return status
+
+    # ------------------------------------------------------------------ traces
+    def _resize_events(self, n: int) -> None:
+        kept = int(self.ints[K_EVENTS])
+        for name in ("ev_kind", "ev_cell", "ev_parent", "ev_value"):
+            old = getattr(self, name)
+            new = np.empty((n,) + old.shape[1:], dtype=old.dtype)
+            new[:kept] = old[:kept]
+            setattr(self, name, new)
+
+    def _drop_events(self) -> None:
+        self.ev_kind = np.empty(0, dtype=np.uint8)
+        self.ev_cell = np.empty(0, dtype=np.int64)
+        self.ev_parent = np.empty(0, dtype=np.int64)
+        self.ev_value = np.empty((0, 3), dtype=np.float64)
+
+    def _events(self) -> SearchTrace:
+        n = int(self.ints[K_EVENTS])
+        values = self.ev_value[:n].copy()  # the trace owns its arrays: the buffers are reused by the next plan
+        trace = SearchTrace(self.shape, self.ev_kind[:n].copy(), self._unpad(self.ev_cell[:n]),
+                            self._unpad(self.ev_parent[:n]), values[:, 0], values[:, 1], values[:, 2])
+        if len(self.ev_kind) > 16 * INITIAL_EVENTS:
+            self._drop_events()
+        return trace
+
+    def _unpad(self, index: np.ndarray) -> np.ndarray:
+        out = np.column_stack([index // self.width - 1, index % self.width - 1])
+        out[index < 0] = -1
+        return out
