@@ -70,4 +70,4 @@ def _command(argv: list[str] | None) -> str:
 
 
 # The commands register themselves on the group when imported.
-from . import field, info, paper, plan  # noqa: E402,F401
+from . import field, info, paper, plan, view  # noqa: E402,F401

@@ -1,0 +1,76 @@
+"""``gridnav view``: the interactive web viewer, or one static page of a search."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from . import EXIT_OK, cli
+from ._params import CELL, check_writable, planning_options
+
+
+@cli.command("view")
+@click.argument("map_path", metavar="[MAP]", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (preset in the page; needed by --html).")
+@click.option("--goal", type=CELL, default=None, help="Goal cell as ROW,COL (preset in the page; needed by --html).")
+@click.option("--html", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Write one self-contained page of the search to FILE.html (no server, opens offline) and exit.")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="Address to listen on; anything but 127.0.0.1/localhost/::1 lets other machines use the planner.")
+@click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True,
+              help="Port to listen on (0: a free port).")
+@click.option("--no-browser", is_flag=True, help="Do not open a web browser on the page.")
+@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
+              help="How unknown cells of a ROS map or image plan [default: blocked].")
+@planning_options
+def view_command(map_path, start, goal, html, host, port, no_browser, unknown, **plan_options) -> int:
+    """Open MAP (any format gridnav reads, or none: an empty map) in the web viewer.
+
+    The page paints walls and costs, drags start and goal, runs every registered
+    algorithm with its options and plays the search. With --html, plan from
+    --start to --goal and write a static page instead (no server). The planning
+    options preset the page's first configuration.
+    """
+    from ..io import load_map
+
+    grid = None
+    if map_path is not None:
+        grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
+    elif unknown is not None:
+        raise click.UsageError("--unknown applies to a MAP file")
+    for name, cell in (("start", start), ("goal", goal)):
+        if cell is not None and grid is not None:
+            grid.check_cell(cell, name)
+    if html is not None:
+        if grid is None or start is None or goal is None:
+            raise click.UsageError("--html needs a MAP, --start R,C and --goal R,C")
+        if html.suffix.lower() not in (".html", ".htm"):
+            raise click.BadParameter(f"{str(html)!r} must end in .html", param_hint="--html")
+        check_writable(html, "--html")
+        from ..io.atomic import atomic_write_text
+        from ..viewer import render_static_page
+
+        atomic_write_text(html, render_static_page(grid, start, goal, name=map_path.name, **plan_options))
+        click.echo(f"wrote {html}")
+        return EXIT_OK
+
+    from ..options import OPTIONS
+    from ..viewer import bind_socket, serve
+    from ..viewer.app import create_app
+
+    preset = {k: v for k, v in plan_options.items() if v != OPTIONS[k].default}
+    app = create_app(grid, name=None if map_path is None else map_path.name, start=start, goal=goal, options=preset)
+    try:
+        sock = bind_socket(host, port)
+    except OSError as err:
+        raise click.BadParameter(f"cannot listen on {host}:{port}: {err.strerror or err}", param_hint="--port") from None
+    bound_port = sock.getsockname()[1]
+    shown = f"[{host}]" if ":" in host else host
+    url = f"http://{shown}:{bound_port}/"
+    if host not in ("127.0.0.1", "localhost", "::1"):
+        click.secho(f"WARNING: listening on {host}: any machine that reaches this address can use the viewer "
+                    "and its planner; there is no authentication", fg="red", bold=True, err=True)
+    click.echo(f"gridnav viewer on {url} (Ctrl+C to stop)")
+    serve(app, sock, open_browser=not no_browser, url=url)
+    return EXIT_OK

@@ -1,0 +1,63 @@
+// The wire formats of gridnav.viewer.wire: a map as packed bits, a plan as one binary message.
+
+export function b64ToBytes(text) {
+  const raw = atob(text);
+  const out = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; i++) out[i] = raw.charCodeAt(i);
+  return out;
+}
+
+export function bytesToB64(bytes) {
+  let raw = "";
+  const step = 0x8000;
+  for (let i = 0; i < bytes.length; i += step) {
+    raw += String.fromCharCode.apply(null, bytes.subarray(i, i + step));
+  }
+  return btoa(raw);
+}
+
+// {shape, blocked (packbits, base64), cost (float32, base64) | null, ...} -> a map the page edits.
+export function decodeMap(record) {
+  const [rows, cols] = record.shape;
+  const n = rows * cols;
+  const packed = b64ToBytes(record.blocked);
+  const blocked = new Uint8Array(n);
+  for (let i = 0; i < n; i++) blocked[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
+  let cost = null;
+  if (record.cost) {
+    const bytes = b64ToBytes(record.cost);
+    cost = new Float32Array(bytes.buffer, bytes.byteOffset, n).slice();
+  }
+  return {
+    rows, cols, blocked, cost,
+    resolution: record.resolution ?? null, origin: record.origin ?? null, name: record.name ?? null,
+    start: record.start ?? null, goal: record.goal ?? null, preset: record.preset ?? {},
+  };
+}
+
+export function encodeMap(map) {
+  const n = map.rows * map.cols;
+  const packed = new Uint8Array((n + 7) >> 3);
+  for (let i = 0; i < n; i++) if (map.blocked[i]) packed[i >> 3] |= 0x80 >> (i & 7);
+  let cost = null;
+  if (map.cost) cost = bytesToB64(new Uint8Array(map.cost.buffer, map.cost.byteOffset, n * 4));
+  return { shape: [map.rows, map.cols], blocked: bytesToB64(packed), cost,
+           resolution: map.resolution, origin: map.origin };
+}
+
+const ARRAYS = { u1: Uint8Array, i4: Int32Array, f4: Float32Array, f8: Float64Array };
+
+// "GNP1" | uint32 header length | JSON header | columns (8-byte aligned) -> {header, columns}.
+export function decodePlan(buffer) {
+  const bytes = new Uint8Array(buffer);
+  const magic = String.fromCharCode(bytes[0], bytes[1], bytes[2], bytes[3]);
+  if (magic !== "GNP1") throw new Error("not a gridnav plan message");
+  const length = new DataView(buffer).getUint32(4, true);
+  const header = JSON.parse(new TextDecoder().decode(bytes.subarray(8, 8 + length)));
+  const base = 8 + length;
+  const columns = {};
+  for (const c of header.columns) {
+    columns[c.name] = new ARRAYS[c.dtype](buffer, base + c.offset, c.count);
+  }
+  return { header, columns };
+}
