@@ -45,19 +45,24 @@ class Panel {
     const rows = [
       ["configuration", `${o.algorithm}, ${h.effective_heuristic}, ${o.neighborhood} neighbours, corners ${o.corner_cutting}` +
         (o.weight !== 1 ? `, weight ${o.weight}` : "")],
-      ["status", r.status], ["length", num(r.length)], ["cost", num(r.cost)],
-      ["expanded", r.expanded], ["visited", r.visited], ["path nodes", r.path_nodes], ["turns", r.turns],
-      ["time", `${(r.time_s * 1e3).toFixed(3)} ms (${r.backend})`],
-      ["trace", `${h.events} events` + (this.player ? `, ${this.player.expanded} of ${h.expansions ?? 0} expansions shown` : "")],
+      ["status", r.status], ["length", num(r.length), r.length], ["cost", num(r.cost), r.cost],
+      ["expanded", r.expanded, r.expanded], ["visited", r.visited, r.visited],
+      ["path nodes", r.path_nodes, r.path_nodes], ["turns", r.turns, r.turns],
+      ["time", `${(r.time_s * 1e3).toFixed(3)} ms (${r.backend})`, r.time_s],
+      ["trace", `${h.events} events` + (this.player ? `, ${this.player.expanded} of ${h.expansions ?? 0} expansions shown` : ""),
+        this.player ? this.player.expanded : 0],
     ];
-    if (viewer.map && viewer.map.resolution && r.length !== null) rows.splice(3, 0, ["length (m)", num(r.length * viewer.map.resolution)]);
+    if (viewer.map && viewer.map.resolution && r.length !== null) {
+      rows.splice(3, 0, ["length (m)", num(r.length * viewer.map.resolution), r.length * viewer.map.resolution]);
+    }
     table.innerHTML = "";
-    for (const [k, v] of rows) {
+    for (const [k, v, raw] of rows) {
       const tr = table.insertRow();
       tr.insertCell().textContent = k;
       const td = tr.insertCell();
       td.textContent = String(v);
       td.dataset.metric = k.replace(/[^a-z]+/g, "-");
+      if (raw !== undefined && raw !== null) td.dataset.value = String(raw);
     }
   }
 
