@@ -1,0 +1,222 @@
+"""The viewer in a real headless Chromium, driven by selenium: one browser for the whole module.
+
+Needs Debian's ``chromium`` and ``chromium-driver`` (``.ci/run`` installs them);
+skipped with the reason when they are absent. Set ``GRIDNAV_VIEWER_SCREENSHOT``
+to a file name to keep a screenshot of the page (the README's picture).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import gridnav
+from conftest import require_shared_data
+
+webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed (the test extra installs it)")
+pytest.importorskip("uvicorn", reason="the viewer extra (pip install gridnav[viewer]) is not installed")
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+DRIVER = shutil.which("chromedriver")
+if not (CHROMIUM and DRIVER):
+    pytest.skip("headless Chromium is absent: apt-get install chromium chromium-driver to run the browser tests",
+                allow_module_level=True)
+
+from selenium.webdriver.common.action_chains import ActionChains  # noqa: E402
+from selenium.webdriver.common.by import By  # noqa: E402
+from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
+
+MAP = "Berlin_1_256.map"
+
+
+@pytest.fixture(scope="module")
+def map_path():
+    return require_shared_data("movingai", MAP)
+
+
+@pytest.fixture(scope="module")
+def server(map_path):
+    proc = subprocess.Popen([sys.executable, "-m", "gridnav.cli", "view", str(map_path), "--no-browser", "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = proc.stdout.readline()
+    if not line.startswith("gridnav viewer on "):
+        proc.kill()
+        pytest.fail(f"the viewer did not start: {line!r} {proc.stderr.read()}")
+    yield line.split()[3]
+    proc.terminate()
+    proc.communicate(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for arg in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1400,900"):
+        options.add_argument(arg)
+    driver = webdriver.Chrome(service=Service(DRIVER), options=options)
+    yield driver
+    driver.quit()
+
+
+@pytest.fixture
+def page(browser, server):
+    browser.get(server)
+    wait_for(browser, "return document.body.dataset.ready === '1'")
+    return browser
+
+
+def wait_for(driver, script, timeout=120):
+    WebDriverWait(driver, timeout).until(lambda d: d.execute_script(script))
+
+
+def at_cell(driver, cell, panel=0):
+    """Move the mouse to the centre of ``cell`` on a panel's canvas (an ActionChains)."""
+    stage, x, y = driver.execute_script(
+        "const v = window.gridnavViewer.panels[arguments[2]].view;"
+        "const [x, y] = v.toScreen(arguments[0], arguments[1]);"
+        "const box = v.stage.getBoundingClientRect();"
+        "return [v.stage, x - box.width / 2, y - box.height / 2];", cell[0], cell[1], panel)
+    return ActionChains(driver).move_to_element_with_offset(stage, int(round(x)), int(round(y)))
+
+
+def click_cell(driver, cell, tool=None):
+    if tool:
+        driver.find_element(By.CSS_SELECTOR, f"[name=tool][value={tool}]").click()
+    at_cell(driver, cell).click().perform()
+
+
+def run_and_wait(driver):
+    runs = driver.execute_script("return window.gridnavViewer.runs")
+    driver.find_element(By.ID, "run").click()
+    wait_for(driver, f"const v = window.gridnavViewer; return v.runs > {runs} && !v.playing")
+
+
+def metric(driver, name, panel="a"):
+    cell = driver.find_element(By.CSS_SELECTOR, f"#panel-{panel} .metrics [data-metric={name}]")
+    return cell.get_attribute("data-value")
+
+
+def page_grid(driver):
+    rows, cols, blocked = driver.execute_script(
+        "const m = window.gridnavViewer.map; return [m.rows, m.cols, Array.from(m.blocked)];")
+    return gridnav.Grid(np.array(blocked, dtype=bool).reshape(rows, cols))
+
+
+def free_cells(grid):
+    """A start and a goal far apart in the largest free region (found with the library)."""
+    scenario = gridnav.load_scenarios(require_shared_data("movingai", MAP + ".scen"))[-1]
+    return scenario.start, scenario.goal
+
+
+def set_ends(driver, start, goal):
+    click_cell(driver, start, "start")
+    click_cell(driver, goal, "goal")
+    assert driver.execute_script("return window.gridnavViewer.start") == list(start)
+    assert driver.execute_script("return window.gridnavViewer.goal") == list(goal)
+
+
+def test_click_start_and_goal_run_and_the_length_is_the_librarys(page, map_path):
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    set_ends(page, start, goal)
+    speed = page.find_element(By.ID, "speed")
+    page.execute_script("arguments[0].value = 60; arguments[0].dispatchEvent(new Event('input'))", speed)
+    run_and_wait(page)
+    expected = gridnav.plan(grid, start, goal, trace=True)
+    assert float(metric(page, "length")) == expected.length
+    assert int(metric(page, "expanded")) == expected.expanded and int(metric(page, "visited")) == expected.visited
+    assert int(metric(page, "trace")) == expected.expanded  # the animation played every expansion
+    assert page.execute_script("return window.gridnavViewer.stats.frames") > 1
+    # hovering a closed cell shows its g, h and f as the trace recorded them
+    at_cell(page, goal).perform()
+    info = page.find_element(By.ID, "hover-info").text
+    g = float(np.float32(expected.trace.g_map[goal]))
+    assert f"A: closed g {g:.3f}" in info, info
+    if os.environ.get("GRIDNAV_VIEWER_SCREENSHOT"):
+        page.save_screenshot(os.environ["GRIDNAV_VIEWER_SCREENSHOT"])
+
+
+def test_paint_a_wall_and_the_path_changes(page, map_path):
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    set_ends(page, start, goal)
+    page.find_element(By.ID, "animate").click()  # off: show the result at once
+    run_and_wait(page)
+    before = page.execute_script("return window.gridnavViewer.panels[0].header.result.path")
+    a, b = before[len(before) // 2 - 3], before[len(before) // 2 + 3]
+    page.find_element(By.CSS_SELECTOR, "[name=tool][value=wall]").click()
+    at_cell(page, a).click_and_hold().perform()
+    at_cell(page, b).release().perform()
+    edited = page_grid(page)
+    assert edited.blocked[a[0], a[1]] and edited.blocked[b[0], b[1]]
+    assert edited.blocked.sum() > grid.blocked.sum()
+    run_and_wait(page)
+    after = page.execute_script("return window.gridnavViewer.panels[0].header.result.path")
+    expected = gridnav.plan(edited, start, goal)
+    assert after != before and after == expected.path.tolist()
+    assert float(metric(page, "length")) == expected.length
+
+
+def test_drag_the_goal_marker(page, map_path):
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    set_ends(page, start, goal)
+    target = next((goal[0] + dr, goal[1] + dc) for dr in range(-6, 7) for dc in range(-6, 7)
+                  if abs(dr) + abs(dc) > 3 and not grid.blocked[goal[0] + dr, goal[1] + dc])
+    page.find_element(By.CSS_SELECTOR, "[name=tool][value=wall]").click()  # dragging a marker works with any tool
+    at_cell(page, goal).click_and_hold().perform()
+    at_cell(page, target).release().perform()
+    assert page.execute_script("return window.gridnavViewer.goal") == list(target)
+    assert page_grid(page).blocked.sum() == grid.blocked.sum()  # the drag painted nothing
+
+
+def test_compare_two_algorithms_side_by_side(page, map_path):
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    set_ends(page, start, goal)
+    page.find_element(By.ID, "compare").click()
+    Select(page.find_element(By.CSS_SELECTOR, "#config-b [name=algorithm]")).select_by_value("dijkstra")
+    assert not page.find_element(By.CSS_SELECTOR, "#config-b [name=heuristic]").is_enabled()  # dijkstra reads none
+    assert "does not use heuristic" in page.find_element(By.CSS_SELECTOR, "#config-b .notes").text
+    run_and_wait(page)
+    astar = gridnav.plan(grid, start, goal)
+    dijkstra = gridnav.plan(grid, start, goal, algorithm="dijkstra")
+    assert int(metric(page, "expanded", "a")) == astar.expanded
+    assert int(metric(page, "expanded", "b")) == dijkstra.expanded > astar.expanded
+    assert float(metric(page, "length", "a")) == astar.length == dijkstra.length == float(metric(page, "length", "b"))
+
+
+def test_upload_a_map_in_the_page(page):
+    arena = require_shared_data("movingai", "arena.map")
+    page.find_element(By.ID, "upload").send_keys(str(arena))
+    wait_for(page, "return window.gridnavViewer.map.name === 'arena.map'")
+    np.testing.assert_array_equal(page_grid(page).blocked, gridnav.load_map(arena).blocked)
+
+
+def test_the_static_page_opens_offline_and_plays(browser, map_path, tmp_path):
+    from gridnav.viewer import render_static_page
+
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    out = tmp_path / "search.html"
+    out.write_text(render_static_page(grid, start, goal, name=MAP, heuristic="euclidean"))
+    browser.set_network_conditions(offline=True, latency=0, download_throughput=0, upload_throughput=0)
+    try:
+        browser.get(out.as_uri())
+        wait_for(browser, "return document.body.dataset.ready === '1'")
+        browser.find_element(By.ID, "end").click()
+        expected = gridnav.plan(grid, start, goal, heuristic="euclidean")
+        assert float(metric(browser, "length")) == expected.length
+        assert int(metric(browser, "trace")) == expected.expanded
+        assert browser.execute_script(
+            "return performance.getEntriesByType('resource').filter(e => !e.name.startsWith('data:')).length") == 0
+        assert not browser.find_element(By.ID, "run").is_displayed()  # no server: no planning controls
+    finally:
+        browser.delete_network_conditions()
