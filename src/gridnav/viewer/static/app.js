@@ -278,11 +278,13 @@ function play() {
     previous = now;
     const n = speed();
     let busy = false;
+    const began = performance.now();
     for (const p of viewer.panels) {
       if (!p.player || p.root.hidden) continue;
       if (!p.player.done) { p.player.advance(n); p.view.flush(); p.showMetrics(); }
       if (p.player.done) p.showPath(); else busy = true;
     }
+    viewer.stats.work_ms = (viewer.stats.work_ms ?? 0) + performance.now() - began;
     if (busy) requestAnimationFrame(frame); else { viewer.playing = false; finishAll(); }
   };
   requestAnimationFrame(frame);
