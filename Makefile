@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench mutate
+.PHONY: demo test test-fast venv clean bench mutate viewer-screenshot
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -34,6 +34,10 @@ bench: $(STAMP)
 mutate: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[mutate]'
 	$(BIN)/python mutation/mutate.py $(MUTATE_ARGS)
+
+# The README's picture of the viewer, taken by its browser test (needs chromium and chromium-driver).
+viewer-screenshot: $(STAMP)
+	GRIDNAV_VIEWER_SCREENSHOT=docs/images/viewer.png $(BIN)/python -m pytest -q tests/test_viewer_browser.py -k click_start
 
 test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m "not slow"

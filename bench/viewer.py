@@ -78,7 +78,7 @@ def round_trips(map_path: Path, queries: int) -> dict:
                 t1 = time.perf_counter()
                 local = planner.plan(s.start, s.goal, trace=True)
                 local_s = time.perf_counter() - t1
-                assert abs(header["result"]["length"] - s.optimal_length) < 1e-6
+                assert abs(header["result"]["length"] - s.optimal_length) <= s.length_tolerance
                 assert header["events"] == len(local.trace)
                 if not warm:
                     rows.append({"start": list(s.start), "goal": list(s.goal), "round_trip_ms": elapsed * 1e3,

@@ -143,7 +143,7 @@ def test_plan_matches_the_published_optimal_length_on_a_moving_ai_map():
     with TestClient(create_app(grid)) as c:
         header, columns = post_plan(c, plan_body(grid, scenario.start, scenario.goal))
     assert header["result"]["status"] == "FOUND"
-    assert header["result"]["length"] == pytest.approx(scenario.optimal_length, abs=1e-6)
+    assert header["result"]["length"] == pytest.approx(scenario.optimal_length, abs=scenario.length_tolerance)
     assert header["result"]["path"][0] == list(scenario.start) and header["result"]["path"][-1] == list(scenario.goal)
     assert columns["kind"].sum() > 0
 
