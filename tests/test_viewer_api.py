@@ -311,3 +311,19 @@ def test_view_serves_on_a_free_local_port_and_warns_on_other_hosts(tmp_path):
             proc.terminate()
             _, err = proc.communicate(timeout=30)
         assert ("WARNING: listening on 127.0.0.2" in err) is warned
+
+
+def test_a_run_on_the_same_map_reuses_the_planner_and_an_edit_does_not():
+    from gridnav.viewer.app import PlannerCache
+
+    cache, limits = PlannerCache(2), Limits()
+    grid = maze()
+    record = wire.encode_grid(grid)
+    first = cache.get(record, {}, limits)
+    assert cache.get(dict(record), {}, limits) is first
+    assert cache.get(record, {"heuristic": "manhattan"}, limits) is not first
+    edited = grid.blocked.copy()
+    edited[5, 5] = not edited[5, 5]
+    other = cache.get(wire.encode_grid(gridnav.Grid(edited)), {}, limits)
+    assert other is not first and other.grid.blocked[5, 5] == edited[5, 5]
+    assert cache.get(record, {}, limits) is not first  # the oldest of three was let go

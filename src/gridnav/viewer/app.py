@@ -19,6 +19,7 @@ import json
 import tempfile
 import time
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -95,16 +96,40 @@ def _cell(value: object, name: str) -> tuple[int, int]:
     return int(value[0]), int(value[1])
 
 
-def plan_request(body: dict[str, Any], limits: Limits) -> tuple[bytes, float]:
+class PlannerCache:
+    """The last few planners, by map and options: a page that runs again on the same map reuses
+    the planner's prepared map and workspace instead of building them anew."""
+
+    def __init__(self, size: int = 2):
+        self.size = size
+        self._planners: OrderedDict[tuple, Any] = OrderedDict()
+
+    def get(self, record: dict[str, Any], options: dict[str, Any], limits: Limits):
+        from ..planner import Planner
+
+        key = (json.dumps([record.get(k) for k in ("shape", "blocked", "cost", "resolution", "origin")]),
+               json.dumps(options, sort_keys=True))
+        planner = self._planners.get(key)
+        if planner is None:
+            planner = Planner(wire.decode_grid(record, max_cells=limits.max_cells), **options)
+            self._planners[key] = planner
+        self._planners.move_to_end(key)
+        while len(self._planners) > self.size:
+            self._planners.popitem(last=False)
+        return planner
+
+
+def plan_request(body: dict[str, Any], limits: Limits, cache: PlannerCache | None = None) -> tuple[bytes, float]:
     """Plan the request ``body`` (see the module docstring); the message and the server time in ms."""
     from ..options import OPTIONS
-    from ..planner import Planner
 
     started = time.perf_counter()
     unknown = sorted(set(body) - {"map", "start", "goal", "options", "trace"})
     if unknown:
         raise InvalidRequestError(f"unknown request field {unknown[0]!r}; use map, start, goal, options, trace")
-    grid = wire.decode_grid(body.get("map"), max_cells=limits.max_cells)
+    record = body.get("map")
+    if not isinstance(record, dict):
+        raise InvalidRequestError("the map must be a JSON object with 'shape' and 'blocked'")
     start, goal = _cell(body.get("start"), "start"), _cell(body.get("goal"), "goal")
     options = body.get("options", {})
     if not isinstance(options, dict):
@@ -117,7 +142,8 @@ def plan_request(body: dict[str, Any], limits: Limits) -> tuple[bytes, float]:
         raise InvalidRequestError(f"trace must be true or false, got {trace!r}")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        planner = Planner(grid, **options)
+        planner = (cache or PlannerCache(0)).get(record, options, limits)
+        grid = planner.grid
         result = planner.plan(start, goal, trace=trace)
     notes = [str(w.message) for w in caught]
     events = 0 if result.trace is None else len(result.trace)
@@ -178,6 +204,7 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
         raise MissingDependencyError("the web viewer needs Starlette and uvicorn: pip install gridnav[viewer]") from None
 
     static = resources.files("gridnav.viewer") / "static"
+    planners = PlannerCache()
     initial = None if grid is None else {**wire.encode_grid(grid, name=name),
                                          "start": None if start is None else list(start),
                                          "goal": None if goal is None else list(goal),
@@ -220,7 +247,7 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
             raise RequestError(400, f"the request body is not JSON: {err}") from None
         if not isinstance(body, dict):
             raise RequestError(400, "the request body must be a JSON object")
-        message, _ = plan_request(body, limits)
+        message, _ = plan_request(body, limits, planners)
         return Response(message, media_type="application/octet-stream")
 
     async def refused(request: Request, exc: Exception) -> Response:
