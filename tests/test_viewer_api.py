@@ -327,3 +327,22 @@ def test_a_run_on_the_same_map_reuses_the_planner_and_an_edit_does_not():
     other = cache.get(wire.encode_grid(gridnav.Grid(edited)), {}, limits)
     assert other is not first and other.grid.blocked[5, 5] == edited[5, 5]
     assert cache.get(record, {}, limits) is not first  # the oldest of three was let go
+
+
+def test_a_robot_radius_plans_on_the_inflated_map_and_sends_the_inflated_cells(client):
+    yaml_path = require_shared_data("ros", "turtlebot3_world", "map.yaml")
+    grid = gridnav.load_map(yaml_path)
+    start, goal = grid.world_to_cell(-2.0, -0.5), grid.world_to_cell(1.5, 0.5)
+    body = plan_body(grid, start, goal) | {"robot_radius_m": 0.2}
+    header, _ = post_plan(client, body)
+    route = gridnav.plan_world(grid, (-2.0, -0.5), (1.5, 0.5), robot_radius_m=0.2)
+    assert header["result"]["status"] == "FOUND" and header["result"]["path"] == route.result.path.tolist()
+    inflated = gridnav.inflate(grid, 0.2).blocked
+    np.testing.assert_array_equal(wire.decode_mask(header["inflated"], grid.shape), inflated & ~grid.blocked)
+    assert header["robot_radius_m"] == 0.2
+    near_wall = tuple(int(v) for v in np.argwhere(inflated & ~grid.blocked)[0])
+    header, _ = post_plan(client, plan_body(grid, near_wall, goal) | {"robot_radius_m": 0.2})
+    assert header["result"]["status"] == "START_BLOCKED"
+    assert "resolution" in error_of(client.post("/api/plan", json=plan_body(maze(), (0, 0), (39, 49)) | {"robot_radius_m": 0.2}), 400)
+    assert "robot_radius_m must be a number of metres >= 0" in error_of(
+        client.post("/api/plan", json=body | {"robot_radius_m": -1}), 400)

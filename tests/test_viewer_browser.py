@@ -220,3 +220,31 @@ def test_the_static_page_opens_offline_and_plays(browser, map_path, tmp_path):
         assert not browser.find_element(By.ID, "run").is_displayed()  # no server: no planning controls
     finally:
         browser.delete_network_conditions()
+
+
+def test_a_ros_map_in_metres_with_the_robot_radius_shown(browser):
+    yaml_path = require_shared_data("ros", "turtlebot3_world", "map.yaml")
+    grid = gridnav.load_map(yaml_path)
+    start, goal = grid.world_to_cell(-2.0, -0.5), grid.world_to_cell(1.5, 0.5)
+    proc = subprocess.Popen([sys.executable, "-m", "gridnav.cli", "view", str(yaml_path), "--no-browser", "--port", "0",
+                             "--start", f"{start[0]},{start[1]}", "--goal", f"{goal[0]},{goal[1]}"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        browser.get(proc.stdout.readline().split()[3])
+        wait_for(browser, "return document.body.dataset.ready === '1'")
+        radius = browser.find_element(By.ID, "robot-radius")
+        assert radius.is_displayed()  # only maps with a resolution offer it
+        radius.send_keys("0.2")
+        browser.find_element(By.ID, "animate").click()
+        run_and_wait(browser)
+        route = gridnav.plan_world(grid, (-2.0, -0.5), (1.5, 0.5), robot_radius_m=0.2)
+        assert float(metric(browser, "length")) == route.result.length
+        assert float(metric(browser, "length-m")) == route.result.length * grid.resolution
+        x, y = grid.cell_to_world(*start)
+        shown = browser.find_element(By.CSS_SELECTOR, "#panel-a [data-metric=start-m]").text
+        assert shown == f"{x:.3f}, {y:.3f}", shown
+        inflated = browser.execute_script("return window.gridnavViewer.panels[0].view.inflated.reduce((a, b) => a + b, 0)")
+        assert inflated == int((gridnav.inflate(grid, 0.2).blocked & ~grid.blocked).sum()) > 0
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)

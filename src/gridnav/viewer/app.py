@@ -10,12 +10,16 @@ Routes (all answers to bad requests are a 4xx with ``{"error": "one line"}``):
                           suffix): the bytes are parsed from a temporary file, no path from the
                           page is ever opened;
 ``POST /api/plan``        JSON ``{"map": grid, "start": [r, c], "goal": [r, c], "options": {...},
-                          "trace": true}``; answers a binary plan message (:mod:`gridnav.viewer.wire`).
+                          "trace": true, "robot_radius_m": r}``; answers a binary plan message
+                          (:mod:`gridnav.viewer.wire`). With a robot radius (maps with a
+                          resolution) the plan runs on :func:`gridnav.inflate` of the map and
+                          the answer carries the cells the inflation blocked.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import tempfile
 import time
 import warnings
@@ -104,14 +108,19 @@ class PlannerCache:
         self.size = size
         self._planners: OrderedDict[tuple, Any] = OrderedDict()
 
-    def get(self, record: dict[str, Any], options: dict[str, Any], limits: Limits):
+    def get(self, record: dict[str, Any], options: dict[str, Any], limits: Limits, robot_radius_m: float | None = None):
         from ..planner import Planner
 
         key = (json.dumps([record.get(k) for k in ("shape", "blocked", "cost", "resolution", "origin")]),
-               json.dumps(options, sort_keys=True))
+               json.dumps(options, sort_keys=True), robot_radius_m)
         planner = self._planners.get(key)
         if planner is None:
-            planner = Planner(wire.decode_grid(record, max_cells=limits.max_cells), **options)
+            grid = wire.decode_grid(record, max_cells=limits.max_cells)
+            if robot_radius_m is not None:
+                from ..robot import inflate
+
+                grid = inflate(grid, robot_radius_m)
+            planner = Planner(grid, **options)
             self._planners[key] = planner
         self._planners.move_to_end(key)
         while len(self._planners) > self.size:
@@ -124,9 +133,14 @@ def plan_request(body: dict[str, Any], limits: Limits, cache: PlannerCache | Non
     from ..options import OPTIONS
 
     started = time.perf_counter()
-    unknown = sorted(set(body) - {"map", "start", "goal", "options", "trace"})
+    fields = ("map", "start", "goal", "options", "trace", "robot_radius_m")
+    unknown = sorted(set(body) - set(fields))
     if unknown:
-        raise InvalidRequestError(f"unknown request field {unknown[0]!r}; use map, start, goal, options, trace")
+        raise InvalidRequestError(f"unknown request field {unknown[0]!r}; use {', '.join(fields)}")
+    radius = body.get("robot_radius_m")
+    if radius is not None and (isinstance(radius, bool) or not isinstance(radius, (int, float))
+                               or not math.isfinite(radius) or radius < 0):
+        raise InvalidRequestError(f"robot_radius_m must be a number of metres >= 0, got {radius!r}")
     record = body.get("map")
     if not isinstance(record, dict):
         raise InvalidRequestError("the map must be a JSON object with 'shape' and 'blocked'")
@@ -142,7 +156,7 @@ def plan_request(body: dict[str, Any], limits: Limits, cache: PlannerCache | Non
         raise InvalidRequestError(f"trace must be true or false, got {trace!r}")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        planner = (cache or PlannerCache(0)).get(record, options, limits)
+        planner = (cache or PlannerCache(0)).get(record, options, limits, radius)
         grid = planner.grid
         result = planner.plan(start, goal, trace=trace)
     notes = [str(w.message) for w in caught]
@@ -154,7 +168,10 @@ def plan_request(body: dict[str, Any], limits: Limits, cache: PlannerCache | Non
     o = planner.options
     extra = {"options": o.as_dict(), "effective_heuristic": o.effective_heuristic, "notes": notes,
              "path_kind": planner.spec.path_kind, "start": list(start), "goal": list(goal),
-             "cost_bound": planner.spec.cost_bound(o)}
+             "cost_bound": planner.spec.cost_bound(o), "robot_radius_m": radius}
+    if radius is not None:  # the cells the robot's body rules out, for the page to show
+        original = wire.decode_grid(record, max_cells=limits.max_cells).blocked
+        extra["inflated"] = wire.encode_mask(grid.blocked & ~original)
     extra["server_ms"] = (time.perf_counter() - started) * 1e3
     return wire.encode_plan(result, grid.shape, extra=extra, include_trace=include), extra["server_ms"]
 

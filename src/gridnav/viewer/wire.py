@@ -41,7 +41,7 @@ from ..errors import InvalidRequestError
 from ..grid import Grid
 from ..result import PlanResult
 
-__all__ = ["MAGIC", "TRACE_COLUMNS", "encode_grid", "decode_grid", "encode_plan", "decode_plan", "plan_size"]
+__all__ = ["MAGIC", "TRACE_COLUMNS", "encode_grid", "decode_grid", "encode_mask", "decode_mask", "encode_plan", "decode_plan", "plan_size"]
 
 MAGIC = b"GNP1"
 TRACE_COLUMNS = (("kind", "<u1"), ("cell", "<i4"), ("parent", "<i4"), ("g", "<f4"), ("h", "<f4"), ("f", "<f4"))
@@ -65,13 +65,24 @@ def encode_grid(grid: Grid, *, name: str | None = None) -> dict[str, Any]:
     """The JSON-ready form of ``grid`` (see the module docstring)."""
     record: dict[str, Any] = {
         "shape": list(grid.shape),
-        "blocked": _b64(np.packbits(grid.blocked.ravel())),
+        "blocked": encode_mask(grid.blocked),
         "cost": None if grid.cost is None else _b64(grid.cost.astype("<f4").ravel()),
         "resolution": grid.resolution,
         "origin": None if grid.origin is None else list(grid.origin),
         "name": name,
     }
     return record
+
+
+def encode_mask(mask: np.ndarray) -> str:
+    """A boolean grid as base64 of its packed bits (row-major, most significant bit first)."""
+    return _b64(np.packbits(np.asarray(mask, dtype=bool).ravel()))
+
+
+def decode_mask(text: str, shape: tuple[int, int]) -> np.ndarray:
+    """The inverse of :func:`encode_mask`."""
+    n = int(shape[0]) * int(shape[1])
+    return np.unpackbits(np.frombuffer(_unb64(text, "mask"), dtype=np.uint8), count=n).astype(bool).reshape(shape)
 
 
 def decode_grid(record: object, *, max_cells: int = 1 << 24) -> Grid:

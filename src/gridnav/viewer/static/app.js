@@ -1,5 +1,5 @@
 // The viewer page: edit a map, choose what the registry offers, run plans and play their traces.
-import { decodeMap, encodeMap, decodePlan, b64ToBytes } from "./wire.js";
+import { decodeMap, decodeMask, encodeMap, decodePlan, b64ToBytes } from "./wire.js";
 import { MapView, Player } from "./render.js";
 
 const $ = (sel, root = document) => root.querySelector(sel);
@@ -52,8 +52,12 @@ class Panel {
       ["trace", `${h.events} events` + (this.player ? `, ${this.player.expanded} of ${h.expansions ?? 0} expansions shown` : ""),
         this.player ? this.player.expanded : 0],
     ];
-    if (viewer.map && viewer.map.resolution && r.length !== null) {
-      rows.splice(3, 0, ["length (m)", num(r.length * viewer.map.resolution), r.length * viewer.map.resolution]);
+    const m = viewer.map;
+    if (m && m.resolution) {
+      if (r.length !== null) rows.splice(3, 0, ["length (m)", num(r.length * m.resolution), r.length * m.resolution]);
+      const xy = (cell) => worldOf(m, cell).map((v) => v.toFixed(3)).join(", ");
+      rows.splice(1, 0, ["start (m)", xy(h.start)], ["goal (m)", xy(h.goal)],
+                  ["robot radius", h.robot_radius_m === null ? "none (a point)" : `${h.robot_radius_m} m`]);
     }
     table.innerHTML = "";
     for (const [k, v, raw] of rows) {
@@ -61,13 +65,15 @@ class Panel {
       tr.insertCell().textContent = k;
       const td = tr.insertCell();
       td.textContent = String(v);
-      td.dataset.metric = k.replace(/[^a-z]+/g, "-");
+      td.dataset.metric = k.replace(/[^a-z]+/g, "-").replace(/-$/, "");
       if (raw !== undefined && raw !== null) td.dataset.value = String(raw);
     }
   }
 
   showPlan(header, columns) {
     this.header = header;
+    const m = viewer.map;
+    this.view.inflated = header.inflated ? decodeMask(header.inflated, m.rows * m.cols) : null;
     this.view.drawMap();
     this.view.path = null;
     this.player = header.events ? new Player(this.view, columns, header.events) : null;
@@ -189,9 +195,16 @@ function setMap(map) {
   viewer.goal = map.goal && free(map.goal) ? map.goal : null;
   $("#map-name").textContent = `${map.name ?? "untitled"}: ${map.rows} x ${map.cols}` +
     (map.resolution ? `, ${map.resolution} m/cell` : "") + (map.cost ? ", cell costs" : "");
+  $("#robot-row").hidden = !map.resolution;
   fitCamera();
   for (const p of viewer.panels) { p.setMap(map); p.view.ends = endsOf(); p.view.place(); }
   for (const p of viewer.panels) if (p.config && viewer.described) refreshConfig(p.config);
+}
+
+// The centre of a cell in map metres (Grid.cell_to_world: y grows up, towards row 0).
+function worldOf(m, cell) {
+  const [ox, oy] = m.origin ?? [0, 0];
+  return [ox + (cell[1] + 0.5) * m.resolution, oy + (m.rows - 1 - cell[0] + 0.5) * m.resolution];
 }
 
 function endsOf() { return { start: viewer.start, goal: viewer.goal }; }
@@ -211,7 +224,9 @@ function redrawAll() {
 
 // A map edit clears the shown searches: they describe the map as it was.
 function mapEdited() {
-  for (const p of viewer.panels) { p.player = null; p.header = null; p.view.path = null; p.view.drawMap(); p.showMetrics(); }
+  for (const p of viewer.panels) {
+    p.player = null; p.header = null; p.view.path = null; p.view.inflated = null; p.view.drawMap(); p.showMetrics();
+  }
   viewer.playing = false;
 }
 
@@ -224,6 +239,8 @@ async function run() {
   try {
     const answers = await Promise.all(active.map(async (panel) => {
       const body = { map: mapRecord, start: viewer.start, goal: viewer.goal, options: readConfig(panel.config), trace: true };
+      const radius = $("#robot-radius").value;
+      if (viewer.map.resolution && radius !== "") body.robot_radius_m = parseFloat(radius);
       const response = await fetch("api/plan", { method: "POST", headers: { "Content-Type": "application/json" },
                                                   body: JSON.stringify(body) });
       if (!response.ok) {
@@ -438,11 +455,11 @@ function hover(panel, cell) {
   const i = cell[0] * m.cols + cell[1];
   const parts = [`cell (${cell[0]}, ${cell[1]})`];
   if (m.resolution) {
-    const [ox, oy] = m.origin ?? [0, 0];
-    const x = ox + (cell[1] + 0.5) * m.resolution, y = oy + (m.rows - 1 - cell[0] + 0.5) * m.resolution;
+    const [x, y] = worldOf(m, cell);
     parts.push(`x ${x.toFixed(3)} m, y ${y.toFixed(3)} m`);
   }
-  parts.push(m.blocked[i] ? "blocked" : m.cost ? `cost ${m.cost[i]}` : "free");
+  const inflated = viewer.panels.some((p) => p.view.inflated && p.view.inflated[i]);
+  parts.push(m.blocked[i] ? "blocked" : inflated ? "inside the robot's radius of a wall" : m.cost ? `cost ${m.cost[i]}` : "free");
   for (const p of viewer.panels) {
     if (!p.player || p.root.hidden) continue;
     const v = p.player.valuesAt(i);
@@ -506,8 +523,7 @@ function attachSaving() {
     const m = viewer.map;
     let text;
     if (m.resolution) {
-      const [ox, oy] = m.origin ?? [0, 0];
-      text = "x,y\n" + h.result.path.map(([r, c]) => `${ox + (c + 0.5) * m.resolution},${oy + (m.rows - 1 - r + 0.5) * m.resolution}`).join("\n") + "\n";
+      text = "x,y\n" + h.result.path.map((cell) => worldOf(m, cell).join(",")).join("\n") + "\n";
     } else {
       text = "row,col\n" + h.result.path.map(([r, c]) => `${r},${c}`).join("\n") + "\n";
     }

@@ -4,7 +4,7 @@
 const rgba = (r, g, b) => (255 << 24) | (b << 16) | (g << 8) | r;  // little-endian ABGR in a Uint32Array
 export const COLORS = {
   free: rgba(255, 255, 255), blocked: rgba(52, 58, 64), open: rgba(152, 251, 152),
-  closed: rgba(175, 238, 238), current: rgba(255, 99, 71), unknown: rgba(200, 200, 200),
+  closed: rgba(175, 238, 238), current: rgba(255, 99, 71), inflated: rgba(255, 204, 128),
 };
 const OPEN_STATE = 1, CLOSED_STATE = 2;
 
@@ -39,6 +39,7 @@ export class MapView {
     this.image = this.ctx.createImageData(map.cols, map.rows);
     this.pixels = new Uint32Array(this.image.data.buffer);
     this.state = new Uint8Array(map.rows * map.cols);
+    this.inflated = null;   // cells the robot's radius rules out (from the last plan), or null
     this.path = null;
     this.drawMap();
   }
@@ -46,6 +47,7 @@ export class MapView {
   cellColor(i) {
     const m = this.map;
     if (m.blocked[i]) return COLORS.blocked;
+    if (this.inflated && this.inflated[i]) return COLORS.inflated;
     const s = this.state[i];
     if (s === CLOSED_STATE) return COLORS.closed;
     if (s === OPEN_STATE) return COLORS.open;

@@ -16,13 +16,19 @@ export function bytesToB64(bytes) {
   return btoa(raw);
 }
 
+// A boolean grid sent as base64 of numpy.packbits (row-major, most significant bit first).
+export function decodeMask(text, n) {
+  const packed = b64ToBytes(text);
+  const mask = new Uint8Array(n);
+  for (let i = 0; i < n; i++) mask[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
+  return mask;
+}
+
 // {shape, blocked (packbits, base64), cost (float32, base64) | null, ...} -> a map the page edits.
 export function decodeMap(record) {
   const [rows, cols] = record.shape;
   const n = rows * cols;
-  const packed = b64ToBytes(record.blocked);
-  const blocked = new Uint8Array(n);
-  for (let i = 0; i < n; i++) blocked[i] = (packed[i >> 3] >> (7 - (i & 7))) & 1;
+  const blocked = decodeMask(record.blocked, n);
   let cost = null;
   if (record.cost) {
     const bytes = b64ToBytes(record.cost);
