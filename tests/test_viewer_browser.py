@@ -245,6 +245,51 @@ def test_a_ros_map_in_metres_with_the_robot_radius_shown(browser):
         assert shown == f"{x:.3f}, {y:.3f}", shown
         inflated = browser.execute_script("return window.gridnavViewer.panels[0].view.inflated.reduce((a, b) => a + b, 0)")
         assert inflated == int((gridnav.inflate(grid, 0.2).blocked & ~grid.blocked).sum()) > 0
+        # the saved nav_msgs/Path: the library's own YAML of the same route
+        import yaml
+
+        from gridnav.io.paths import format_path
+
+        header = browser.execute_script("return window.gridnavViewer.panels[0].header")
+        saved = yaml.safe_load(browser.execute_script("return window.gridnavViewer.exports.pathYaml(arguments[0])", header))
+        library = yaml.safe_load(format_path(route, ".yaml"))
+        assert saved["poses"] == library["poses"] and saved["status"] == library["status"]
+        assert saved["length_m"] == pytest.approx(library["length_m"], rel=1e-12)  # length x resolution, or summed in m
     finally:
         proc.terminate()
         proc.communicate(timeout=30)
+
+
+def test_paint_costs_and_the_saved_files_read_back(page, map_path):
+    from gridnav.io.movingai import parse_movingai_map
+
+    grid = gridnav.load_map(map_path)
+    start, goal = free_cells(grid)
+    set_ends(page, start, goal)
+    page.find_element(By.ID, "animate").click()
+    run_and_wait(page)
+    path = page.execute_script("return window.gridnavViewer.panels[0].header.result.path")
+    cost_box = page.find_element(By.ID, "cost-value")
+    cost_box.clear()
+    cost_box.send_keys("7.5")
+    page.find_element(By.CSS_SELECTOR, "[name=tool][value=cost]").click()
+    a, b = path[len(path) // 3], path[len(path) // 3 + 5]
+    at_cell(page, a).click_and_hold().perform()
+    at_cell(page, b).release().perform()
+    rows, cols, cost = page.execute_script(
+        "const m = window.gridnavViewer.map; return [m.rows, m.cols, Array.from(m.cost)];")
+    cost = np.array(cost).reshape(rows, cols)
+    assert cost[a[0], a[1]] == 7.5 and set(np.unique(cost)) == {1.0, 7.5}
+    costed = gridnav.Grid(grid.blocked, cost=cost)
+    Select(page.find_element(By.CSS_SELECTOR, "#config-a [name=algorithm]")).select_by_value("dijkstra")
+    run_and_wait(page)
+    expected = gridnav.plan(costed, start, goal, algorithm="dijkstra")
+    assert float(metric(page, "cost")) == expected.cost and float(metric(page, "length")) == expected.length
+    assert expected.cost > expected.length or expected.path.tolist() != path
+    # what the save buttons write
+    text = page.execute_script("return window.gridnavViewer.exports.mapText(window.gridnavViewer.map)")
+    np.testing.assert_array_equal(parse_movingai_map(text.encode()).blocked, grid.blocked)
+    header = page.execute_script("return window.gridnavViewer.panels[0].header")
+    csv = page.execute_script("return window.gridnavViewer.exports.pathCsv(arguments[0])", header)
+    assert csv.splitlines()[0] == "row,col" and [list(map(int, r.split(","))) for r in csv.splitlines()[1:]] == \
+        expected.path.tolist()

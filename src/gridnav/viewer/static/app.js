@@ -204,7 +204,7 @@ function setMap(map) {
 // The centre of a cell in map metres (Grid.cell_to_world: y grows up, towards row 0).
 function worldOf(m, cell) {
   const [ox, oy] = m.origin ?? [0, 0];
-  return [ox + (cell[1] + 0.5) * m.resolution, oy + (m.rows - 1 - cell[0] + 0.5) * m.resolution];
+  return [ox + (cell[1] + 0.5) * m.resolution, oy + (m.rows - cell[0] - 0.5) * m.resolution];
 }
 
 function endsOf() { return { start: viewer.start, goal: viewer.goal }; }
@@ -509,25 +509,53 @@ function shownPlan() {
   return p.header;
 }
 
+function pathCsv(h) {
+  const m = viewer.map;
+  if (m.resolution) return "x,y\n" + h.result.path.map((cell) => worldOf(m, cell).join(",")).join("\n") + "\n";
+  return "row,col\n" + h.result.path.map(([r, c]) => `${r},${c}`).join("\n") + "\n";
+}
+
+function pathJson(h) {
+  const record = { ...h.result, options: h.options, start: h.start, goal: h.goal };
+  if (viewer.map.resolution) {
+    record.waypoints = h.result.path.map((cell) => worldOf(viewer.map, cell));
+    record.length_m = h.result.length === null ? null : h.result.length * viewer.map.resolution;
+  }
+  return JSON.stringify(record, null, 2) + "\n";
+}
+
+// The path as a nav_msgs/Path-shaped YAML document (the layout of gridnav.io.paths.format_path).
+function pathYaml(h) {
+  const m = viewer.map;
+  const lines = ["header:", "  frame_id: map", h.result.path.length ? "poses:" : "poses: []"];
+  for (const cell of h.result.path) {
+    const [x, y] = worldOf(m, cell);
+    lines.push("- header:", "    frame_id: map", "  pose:", "    position:", `      x: ${x}`, `      y: ${y}`, "      z: 0.0",
+               "    orientation:", "      x: 0.0", "      y: 0.0", "      z: 0.0", "      w: 1.0");
+  }
+  lines.push(`status: ${h.result.status}`, `length_m: ${h.result.length === null ? "null" : h.result.length * m.resolution}`);
+  return lines.join("\n") + "\n";
+}
+
+viewer.exports = { mapText, pathCsv, pathJson, pathYaml };
+
 function attachSaving() {
   const base = () => (viewer.map.name ?? "map").replace(/\.[^.]*$/, "");
   $("#save-map").onclick = () => download(`${base()}.map`, new Blob([mapText(viewer.map)], { type: "text/plain" }));
   $("#save-png").onclick = async () => download(`${base()}.png`, await mapPng(viewer.map));
   $("#save-json").onclick = () => {
     const h = shownPlan();
-    if (h) download(`${base()}-path.json`, new Blob([JSON.stringify({ ...h.result, options: h.options }, null, 2)], { type: "application/json" }));
+    if (h) download(`${base()}-path.json`, new Blob([pathJson(h)], { type: "application/json" }));
   };
   $("#save-csv").onclick = () => {
     const h = shownPlan();
+    if (h) download(`${base()}-path.csv`, new Blob([pathCsv(h)], { type: "text/csv" }));
+  };
+  $("#save-yaml").onclick = () => {
+    const h = shownPlan();
     if (!h) return;
-    const m = viewer.map;
-    let text;
-    if (m.resolution) {
-      text = "x,y\n" + h.result.path.map((cell) => worldOf(m, cell).join(",")).join("\n") + "\n";
-    } else {
-      text = "row,col\n" + h.result.path.map(([r, c]) => `${r},${c}`).join("\n") + "\n";
-    }
-    download(`${base()}-path.csv`, new Blob([text], { type: "text/csv" }));
+    if (!viewer.map.resolution) { say("a nav_msgs/Path is in metres: this map has no resolution"); return; }
+    download(`${base()}-path.yaml`, new Blob([pathYaml(h)], { type: "application/yaml" }));
   };
 }
 
