@@ -211,8 +211,18 @@ def test_the_static_page_opens_offline_and_plays(browser, map_path, tmp_path):
     try:
         browser.get(out.as_uri())
         wait_for(browser, "return document.body.dataset.ready === '1'")
+        expected = gridnav.plan(grid, start, goal, heuristic="euclidean", trace=True)
+        for _ in range(3):
+            browser.find_element(By.ID, "step").click()
+        assert int(metric(browser, "trace")) == 3  # one expansion (and the cells it opened) per step
+        first = tuple(int(v) for v in expected.trace.order[2])
+        at_cell(browser, first).perform()
+        assert "A: closed" in browser.find_element(By.ID, "hover-info").text
+        browser.find_element(By.ID, "play").click()
+        browser.find_element(By.ID, "pause").click()
+        shown = int(metric(browser, "trace"))
+        assert 3 <= shown <= expected.expanded
         browser.find_element(By.ID, "end").click()
-        expected = gridnav.plan(grid, start, goal, heuristic="euclidean")
         assert float(metric(browser, "length")) == expected.length
         assert int(metric(browser, "trace")) == expected.expanded
         assert browser.execute_script(

@@ -403,8 +403,12 @@ function attachMouse(panel) {
     e.preventDefault();
   });
   window.addEventListener("mousemove", (e) => {
+    if (panel.root.hidden) return;
     const cell = panel.view.toCell(e.clientX, e.clientY);
-    if (!drag) { hover(panel, cell); return; }
+    if (!drag) {
+      if (stage.contains(e.target)) hover(panel, cell);  // every panel listens; the one under the mouse answers
+      return;
+    }
     if (drag.kind === "pan") {
       viewer.camera.x += e.clientX - drag.x;
       viewer.camera.y += e.clientY - drag.y;

@@ -1,0 +1,62 @@
+"""The viewer's wire formats against the library's own objects, on random grids."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+import gridnav
+from gridnav.viewer import wire
+
+
+@st.composite
+def grids(draw):
+    rows, cols = draw(st.integers(1, 13)), draw(st.integers(1, 13))  # sizes that are not multiples of 8 too
+    blocked = draw(arrays(np.bool_, (rows, cols)))
+    cost = None
+    if draw(st.booleans()):
+        cost = draw(arrays(np.float32, (rows, cols), elements=st.floats(1, 50, width=32))).astype(np.float64)
+    resolution = draw(st.none() | st.sampled_from([0.05, 0.1, 1.0]))
+    origin = None if resolution is None else (draw(st.floats(-10, 10)), draw(st.floats(-10, 10)))
+    return gridnav.Grid(blocked, cost, resolution, origin)
+
+
+@settings(max_examples=60)
+@given(grids())
+def test_a_grid_survives_the_trip(grid):
+    back = wire.decode_grid(wire.encode_grid(grid))
+    np.testing.assert_array_equal(back.blocked, grid.blocked)
+    assert (back.cost is None) == (grid.cost is None)
+    if grid.cost is not None:
+        np.testing.assert_array_equal(back.cost, grid.cost)  # float32 costs travel exactly
+    assert back.resolution == grid.resolution and back.origin == grid.origin
+    np.testing.assert_array_equal(wire.decode_mask(wire.encode_mask(grid.blocked), grid.shape), grid.blocked)
+
+
+@settings(max_examples=60)
+@given(grids(), st.data())
+def test_a_plan_message_carries_the_result_and_every_event(grid, data):
+    free = np.argwhere(~grid.blocked)
+    if len(free) == 0:
+        return
+    start, goal = (tuple(int(v) for v in free[data.draw(st.integers(0, len(free) - 1))]) for _ in range(2))
+    algorithm = data.draw(st.sampled_from(list(gridnav.ALGORITHMS)))
+    result = gridnav.plan(grid, start, goal, algorithm=algorithm, trace=True)
+    message = wire.encode_plan(result, grid.shape, extra={"note": "x"})
+    header, columns = wire.decode_plan(message)
+    base = 8 + int.from_bytes(message[4:8], "little")
+    assert base % 8 == 0 and all(c["offset"] % 8 == 0 for c in header["columns"])  # typed arrays need alignment
+    assert header["result"]["path"] == result.path.tolist() and header["result"]["status"] == result.status.value
+    assert header["note"] == "x" and header["events"] == len(result.trace)
+    trace = result.trace
+    rows, cols = np.divmod(columns["cell"], grid.cols)
+    np.testing.assert_array_equal(np.stack([rows, cols], axis=1), trace.cell)
+    has_parent = columns["parent"] >= 0
+    np.testing.assert_array_equal(has_parent, trace.parent[:, 0] >= 0)
+    prow, pcol = np.divmod(columns["parent"][has_parent], grid.cols)
+    np.testing.assert_array_equal(np.stack([prow, pcol], axis=1), trace.parent[has_parent])
+    np.testing.assert_array_equal(columns["kind"], trace.kind)
+    for name in ("g", "h", "f"):
+        np.testing.assert_array_equal(columns[name], getattr(trace, name).astype(np.float32))
