@@ -7,6 +7,7 @@ to a file name to keep a screenshot of the page (the README's picture).
 
 from __future__ import annotations
 
+import base64
 import os
 import shutil
 import subprocess
@@ -270,7 +271,7 @@ def test_a_ros_map_in_metres_with_the_robot_radius_shown(browser):
         proc.communicate(timeout=30)
 
 
-def test_paint_costs_and_the_saved_files_read_back(page, map_path):
+def test_paint_costs_and_the_saved_files_read_back(page, map_path, tmp_path):
     from gridnav.io.movingai import parse_movingai_map
 
     grid = gridnav.load_map(map_path)
@@ -299,6 +300,13 @@ def test_paint_costs_and_the_saved_files_read_back(page, map_path):
     # what the save buttons write
     text = page.execute_script("return window.gridnavViewer.exports.mapText(window.gridnavViewer.map)")
     np.testing.assert_array_equal(parse_movingai_map(text.encode()).blocked, grid.blocked)
+    png = page.execute_async_script(
+        "const done = arguments[0]; window.gridnavViewer.exports.mapPng(window.gridnavViewer.map).then((blob) => {"
+        "const reader = new FileReader(); reader.onload = () => done(reader.result.split(',')[1]);"
+        "reader.readAsDataURL(blob); });")
+    image = tmp_path / "saved.png"
+    image.write_bytes(base64.b64decode(png))
+    np.testing.assert_array_equal(gridnav.load_map(image).blocked, grid.blocked)
     header = page.execute_script("return window.gridnavViewer.panels[0].header")
     csv = page.execute_script("return window.gridnavViewer.exports.pathCsv(arguments[0])", header)
     assert csv.splitlines()[0] == "row,col" and [list(map(int, r.split(","))) for r in csv.splitlines()[1:]] == \

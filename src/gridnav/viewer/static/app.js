@@ -541,7 +541,7 @@ function pathYaml(h) {
   return lines.join("\n") + "\n";
 }
 
-viewer.exports = { mapText, pathCsv, pathJson, pathYaml };
+viewer.exports = { mapText, mapPng, pathCsv, pathJson, pathYaml };
 
 function attachSaving() {
   const base = () => (viewer.map.name ?? "map").replace(/\.[^.]*$/, "");
