@@ -346,3 +346,16 @@ def test_a_robot_radius_plans_on_the_inflated_map_and_sends_the_inflated_cells(c
     assert "resolution" in error_of(client.post("/api/plan", json=plan_body(maze(), (0, 0), (39, 49)) | {"robot_radius_m": 0.2}), 400)
     assert "robot_radius_m must be a number of metres >= 0" in error_of(
         client.post("/api/plan", json=body | {"robot_radius_m": -1}), 400)
+
+
+def test_without_the_viewer_extra_the_error_says_what_to_install(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "starlette.applications", None)  # as if Starlette were not installed
+    with pytest.raises(gridnav.MissingDependencyError, match=r"pip install gridnav\[viewer\]"):
+        create_app()
+    code, _, err = run_cli(["view", "--no-browser"], capsys)
+    assert code == 2 and "pip install gridnav[viewer]" in err and len(err.strip().splitlines()) == 1
+    monkeypatch.setitem(sys.modules, "uvicorn", None)
+    from gridnav.viewer import bind_socket, serve
+
+    with bind_socket("127.0.0.1", 0) as sock, pytest.raises(gridnav.MissingDependencyError, match="viewer"):
+        serve(None, sock)

@@ -215,7 +215,7 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
         from starlette.responses import HTMLResponse, JSONResponse, Response
         from starlette.routing import Mount, Route
         from starlette.staticfiles import StaticFiles
-    except ImportError:  # pragma: no cover - the test extra installs it
+    except ImportError:
         from ..errors import MissingDependencyError
 
         raise MissingDependencyError("the web viewer needs Starlette and uvicorn: pip install gridnav[viewer]") from None

@@ -226,6 +226,7 @@ function redrawAll() {
 function mapEdited() {
   for (const p of viewer.panels) {
     p.player = null; p.header = null; p.view.path = null; p.view.inflated = null; p.view.drawMap(); p.showMetrics();
+    if (p.config && viewer.described) refreshConfig(p.config);  // painted costs rule out uniform-cost algorithms
   }
   viewer.playing = false;
 }
