@@ -311,3 +311,26 @@ def test_paint_costs_and_the_saved_files_read_back(page, map_path, tmp_path):
     csv = page.execute_script("return window.gridnavViewer.exports.pathCsv(arguments[0])", header)
     assert csv.splitlines()[0] == "row,col" and [list(map(int, r.split(","))) for r in csv.splitlines()[1:]] == \
         expected.path.tolist()
+
+
+def test_zoom_and_pan_keep_clicks_on_the_right_cell(page, map_path):
+    from selenium.webdriver.common.actions.wheel_input import ScrollOrigin
+    from selenium.webdriver.common.keys import Keys
+
+    grid = gridnav.load_map(map_path)
+    stage = page.find_element(By.CSS_SELECTOR, "#panel-a .stage")
+    before = page.execute_script("return {...window.gridnavViewer.camera}")
+    ActionChains(page).scroll_from_origin(ScrollOrigin.from_element(stage), 0, -400).perform()
+    zoomed = page.execute_script("return {...window.gridnavViewer.camera}")
+    assert zoomed["scale"] > before["scale"] * 1.5
+    ActionChains(page).move_to_element(stage).key_down(Keys.SHIFT).click_and_hold().move_by_offset(-120, -80) \
+        .release().key_up(Keys.SHIFT).perform()
+    panned = page.execute_script("return {...window.gridnavViewer.camera}")
+    assert (panned["x"] - zoomed["x"], panned["y"] - zoomed["y"]) == pytest.approx((-120, -80), abs=2)
+    assert page_grid(page).blocked.sum() == grid.blocked.sum()  # a pan paints nothing
+    visible = page.execute_script(
+        "const v = window.gridnavViewer.panels[0].view; const box = v.stage.getBoundingClientRect();"
+        "return v.toCell(box.left + box.width / 2, box.top + box.height / 2);")
+    cell = next((visible[0] + d, visible[1] + d) for d in range(30) if not grid.blocked[visible[0] + d, visible[1] + d])
+    click_cell(page, cell, "start")
+    assert page.execute_script("return window.gridnavViewer.start") == list(cell)
