@@ -334,3 +334,44 @@ def test_zoom_and_pan_keep_clicks_on_the_right_cell(page, map_path):
     cell = next((visible[0] + d, visible[1] + d) for d in range(30) if not grid.blocked[visible[0] + d, visible[1] + d])
     click_cell(page, cell, "start")
     assert page.execute_script("return window.gridnavViewer.start") == list(cell)
+
+
+PLUGIN_SERVER = """
+import sys
+from dataclasses import replace
+from gridnav.registry import ALGORITHMS, register_algorithm
+register_algorithm(replace(ALGORITHMS["astar"], name="astar8_plugin", summary="A* for 8 neighbours only (a plug-in)",
+                           neighborhoods=(8,), corner_rules=("never",), cell_costs=False))
+from gridnav.cli import main
+main(sys.argv[1:])
+"""
+
+
+def test_the_page_offers_what_the_registry_declares(browser, map_path):
+    proc = subprocess.Popen([sys.executable, "-c", PLUGIN_SERVER, "view", str(map_path), "--no-browser", "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        browser.get(proc.stdout.readline().split()[3])
+        wait_for(browser, "return document.body.dataset.ready === '1'")
+        algorithm = Select(browser.find_element(By.CSS_SELECTOR, "#config-a [name=algorithm]"))
+        assert [o.get_attribute("value") for o in algorithm.options] == list(gridnav.ALGORITHMS) + ["astar8_plugin"]
+        Select(browser.find_element(By.CSS_SELECTOR, "#config-a [name=neighborhood]")).select_by_value("4")
+        algorithm.select_by_value("astar8_plugin")
+        neighborhood = browser.find_element(By.CSS_SELECTOR, "#config-a [name=neighborhood]")
+        assert neighborhood.get_attribute("value") == "8"
+        offered = {o.get_attribute("value"): o.is_enabled() for o in Select(neighborhood).options}
+        assert offered == {"4": False, "8": True}
+        corners = Select(browser.find_element(By.CSS_SELECTOR, "#config-a [name=corner_cutting]")).options
+        assert [o.get_attribute("value") for o in corners if o.is_enabled()] == ["never"]
+        notes = browser.find_element(By.CSS_SELECTOR, "#config-a .notes").text
+        assert "a plug-in" in notes and "supports neighborhood 8 only: set to 8" in notes
+        # painting a cost takes the uniform-cost plug-in off the menu
+        browser.find_element(By.CSS_SELECTOR, "[name=tool][value=cost]").click()
+        at_cell(browser, (128, 128)).click().perform()
+        plugin = next(o for o in algorithm.options if o.get_attribute("value") == "astar8_plugin")
+        assert not plugin.is_enabled() and "uniform-cost grids only" in plugin.get_attribute("title")
+        assert algorithm.first_selected_option.get_attribute("value") == "astar"
+        assert "switched to astar" in browser.find_element(By.CSS_SELECTOR, "#config-a .notes").text
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)

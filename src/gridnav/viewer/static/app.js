@@ -140,8 +140,15 @@ function refreshConfig(section) {
     opt.disabled = hasCosts && !spec.cell_costs;
     opt.title = opt.disabled ? `${opt.value} plans on uniform-cost grids only, and this map has cell costs` : spec.summary;
   }
-  const spec = algorithms[get("algorithm").value];
-  const notes = [spec.summary + "."];
+  const notes = [];
+  const chosen = get("algorithm");
+  if (chosen.selectedOptions[0] && chosen.selectedOptions[0].disabled) {
+    const was = chosen.value;
+    chosen.value = [...chosen.options].find((o) => !o.disabled).value;
+    notes.push(`${was} plans on uniform-cost grids only, and this map has cell costs: switched to ${chosen.value}.`);
+  }
+  const spec = algorithms[chosen.value];
+  notes.push(spec.summary + ".");
   if (spec.notes) notes.push(spec.notes + ".");
   for (const [name, allowed] of [["neighborhood", spec.neighborhoods], ["corner_cutting", spec.corner_rules]]) {
     const select = get(name);
