@@ -287,6 +287,18 @@ def test_view_html_bad_input_is_one_line_and_no_file(tmp_path, capsys, args, wor
     assert not out.exists()
 
 
+def test_view_refuses_presets_without_a_map_or_that_the_algorithm_does_not_support(capsys):
+    code, _, err = run_cli(["view", "--no-browser", "--start", "1,1"], capsys)
+    assert code == 2 and "apply to a MAP file" in err
+    with pytest.raises(gridnav.InvalidRequestError, match="supports neighborhood 8 only"):
+        spec = replace(ALGORITHMS["astar"], name="astar8_test", neighborhoods=(8,))
+        register_algorithm(spec)
+        try:
+            create_app(maze(), options={"algorithm": "astar8_test", "neighborhood": 4})
+        finally:
+            unregister_algorithm("astar8_test")
+
+
 def test_view_serves_on_a_free_local_port_and_warns_on_other_hosts(tmp_path):
     import urllib.error
     import urllib.request

@@ -37,8 +37,8 @@ def view_command(map_path, start, goal, html, host, port, no_browser, unknown, *
     grid = None
     if map_path is not None:
         grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
-    elif unknown is not None:
-        raise click.UsageError("--unknown applies to a MAP file")
+    elif unknown is not None or start is not None or goal is not None:
+        raise click.UsageError("--unknown, --start and --goal apply to a MAP file; give one")
     for name, cell in (("start", start), ("goal", goal)):
         if cell is not None and grid is not None:
             grid.check_cell(cell, name)

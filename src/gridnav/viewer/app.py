@@ -220,6 +220,10 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
 
         raise MissingDependencyError("the web viewer needs Starlette and uvicorn: pip install gridnav[viewer]") from None
 
+    if options:
+        from ..options import PlanOptions
+
+        PlanOptions(**options)  # a preset the library would refuse fails now, not in the page
     static = resources.files("gridnav.viewer") / "static"
     planners = PlannerCache()
     initial = None if grid is None else {**wire.encode_grid(grid, name=name),
