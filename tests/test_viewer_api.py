@@ -240,8 +240,38 @@ def test_an_upload_name_is_only_a_format_never_a_path(client, tmp_path):
     assert record["shape"] == [1, 2] and record["name"] == "secret.map"
     record = client.post("/api/map?name=../../../x.map", content=body).json()
     assert record["shape"] == [1, 2] and record["name"] == "x.map"
-    assert "upload that image" in error_of(client.post("/api/map?name=m.yaml", content=b"image: /etc/passwd\n"), 415)
+    assert "upload the two files together" in error_of(client.post("/api/map?name=m.yaml", content=b"image: /etc/passwd\n"), 415)
     assert "cannot read a map named 'passwd'" in error_of(client.post("/api/map?name=/etc/passwd", content=b"x"), 415)
+
+
+def files_body(*files):
+    return {"files": [{"name": name, "data": base64.b64encode(data).decode()} for name, data in files]}
+
+
+def test_a_map_server_yaml_uploads_with_its_image_and_names_stay_names(client):
+    folder = require_shared_data("ros", "turtlebot3_world")
+    yaml_text = (folder / "map.yaml").read_text()
+    image_name = next(line.split(":", 1)[1].strip() for line in yaml_text.splitlines() if line.startswith("image:"))
+    image = (folder / image_name).read_bytes()
+    answer = client.post("/api/map/files", json=files_body(("map.yaml", yaml_text.encode()), (image_name, image)))
+    assert answer.status_code == 200, answer.text
+    expected = gridnav.load_map(folder / "map.yaml")
+    grid = wire.decode_grid(answer.json())
+    np.testing.assert_array_equal(grid.blocked, expected.blocked)
+    assert grid.resolution == expected.resolution and grid.origin == expected.origin
+    assert answer.json()["name"] == "map.yaml"
+    for named in ("/etc/passwd", "../" + image_name, "sub/" + image_name, ".."):
+        doctored = yaml_text.replace(f"image: {image_name}", f"image: {named}").encode()
+        reason = error_of(client.post("/api/map/files", json=files_body(("map.yaml", doctored), (image_name, image))), 400)
+        assert "bare file name" in reason, named
+    reason = error_of(client.post("/api/map/files", json=files_body(("map.yaml", yaml_text.encode()), ("other.pgm", image))), 400)
+    assert f"names its image {image_name!r}, but the other file is 'other.pgm'" in reason
+    three = files_body(("map.yaml", b"x"), ("a.pgm", b"x"), ("b.pgm", b"x"))
+    assert "together with its image" in error_of(client.post("/api/map/files", json=three), 400)
+    assert "not valid base64" in error_of(client.post("/api/map/files", json={"files": [{"name": "a.map", "data": "%%"}]}), 400)
+    assert "files must be a list" in error_of(client.post("/api/map/files", json={"files": "a.map"}), 400)
+    one = client.post("/api/map/files", json=files_body(("a.map", b"type octile\nheight 1\nwidth 2\nmap\n..\n")))
+    assert one.status_code == 200 and one.json()["shape"] == [1, 2]
 
 
 def test_a_malformed_upload_names_the_upload_not_the_temporary_file(client):

@@ -199,6 +199,14 @@ def test_upload_a_map_in_the_page(page):
     page.find_element(By.ID, "upload").send_keys(str(arena))
     wait_for(page, "return window.gridnavViewer.map.name === 'arena.map'")
     np.testing.assert_array_equal(page_grid(page).blocked, gridnav.load_map(arena).blocked)
+    ros = require_shared_data("ros", "turtlebot3_world")
+    image = next(p for p in ros.iterdir() if p.suffix in (".pgm", ".png"))
+    page.find_element(By.ID, "upload").send_keys(f"{ros / 'map.yaml'}\n{image}")  # both files, one choice
+    wait_for(page, "return window.gridnavViewer.map.name === 'map.yaml'")
+    expected = gridnav.load_map(ros / "map.yaml")
+    np.testing.assert_array_equal(page_grid(page).blocked, expected.blocked)
+    assert page.execute_script("return window.gridnavViewer.map.resolution") == expected.resolution
+    assert page.find_element(By.ID, "robot-radius").is_displayed()
 
 
 def test_the_static_page_opens_offline_and_plays(browser, map_path, tmp_path):

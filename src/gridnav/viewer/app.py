@@ -9,6 +9,8 @@ Routes (all answers to bad requests are a 4xx with ``{"error": "one line"}``):
 ``POST /api/map?name=F``  a map file uploaded as the raw body; ``F`` gives only its format (its
                           suffix): the bytes are parsed from a temporary file, no path from the
                           page is ever opened;
+``POST /api/map/files``   JSON ``{"files": [{"name": ..., "data": base64}, ...]}``: a map_server
+                          ``.yaml`` with the image it names (by a bare file name), or one map;
 ``POST /api/plan``        JSON ``{"map": grid, "start": [r, c], "goal": [r, c], "options": {...},
                           "trace": true, "robot_radius_m": r}``; answers a binary plan message
                           (:mod:`gridnav.viewer.wire`). With a robot radius (maps with a
@@ -183,7 +185,7 @@ def load_upload(data: bytes, name: str, limits: Limits) -> Grid:
     suffix = Path(name).suffix.lower()
     if suffix == "" or suffix not in UPLOAD_SUFFIXES:
         if suffix in (".yaml", ".yml"):
-            raise RequestError(415, "a map_server .yaml names an image beside it; upload that image (.pgm/.png), "
+            raise RequestError(415, "a map_server .yaml names an image beside it; upload the two files together, "
                                     "or open the .yaml from the command line: gridnav view MAP.yaml")
         raise RequestError(415, f"cannot read a map named {Path(name).name!r}; upload one of "
                                 f"{', '.join(UPLOAD_SUFFIXES)}")
@@ -200,6 +202,63 @@ def load_upload(data: bytes, name: str, limits: Limits) -> Grid:
         raise RequestError(413, f"the map of {grid.rows}x{grid.cols} cells is larger than the limit of "
                                 f"{limits.max_cells} cells")
     return grid
+
+
+def load_upload_files(files: object, limits: Limits) -> tuple[Grid, str]:
+    """Parse several uploaded files: a map_server ``.yaml`` and the image it names (or one map file).
+
+    ``files`` is ``[{"name": ..., "data": base64}, ...]``. Names are only names: each file is
+    written under its bare name into a fresh temporary folder, and a yaml may name its image by
+    a bare name only (no folder, no ``..``), which must be the other file uploaded.
+    """
+    import base64
+    import binascii
+
+    if not isinstance(files, list) or not files or not all(
+            isinstance(f, dict) and isinstance(f.get("name"), str) and isinstance(f.get("data"), str) for f in files):
+        raise InvalidRequestError('files must be a list of {"name": ..., "data": base64} objects')
+    decoded = []
+    for f in files:
+        try:
+            decoded.append((Path(f["name"]).name, base64.b64decode(f["data"], validate=True)))
+        except (binascii.Error, ValueError):
+            raise InvalidRequestError(f"the data of {Path(f['name']).name!r} is not valid base64") from None
+    total = sum(len(d) for _, d in decoded)
+    if total > limits.max_upload_bytes:
+        raise RequestError(413, f"the upload has {total} bytes, more than the limit of {limits.max_upload_bytes}")
+    if len(decoded) == 1:
+        return load_upload(decoded[0][1], decoded[0][0], limits), decoded[0][0]
+    yamls = [f for f in decoded if Path(f[0]).suffix.lower() in (".yaml", ".yml")]
+    if len(decoded) != 2 or len(yamls) != 1:
+        raise RequestError(400, "upload one map file, or a map_server .yaml together with its image")
+    (yaml_name, yaml_data), (image_name, image_data) = yamls[0], next(f for f in decoded if f is not yamls[0])
+    import yaml
+
+    try:
+        doc = yaml.safe_load(yaml_data)
+    except yaml.YAMLError:
+        raise InvalidRequestError(f"{yaml_name}: not valid YAML") from None
+    image = doc.get("image") if isinstance(doc, dict) else None
+    if not isinstance(image, str) or Path(image).name != image or image in ("", ".", ".."):
+        raise RequestError(400, f"{yaml_name} names its image {image!r}; an uploaded yaml must name its image by a "
+                                "bare file name (open maps with folders in their image path from the command line)")
+    if image != image_name:
+        raise RequestError(400, f"{yaml_name} names its image {image!r}, but the other file is {image_name!r}; "
+                                "choose the yaml and the image it names")
+    from ..io import load_map
+
+    with tempfile.TemporaryDirectory(prefix="gridnav-upload-") as folder:
+        (Path(folder) / ("map" + Path(yaml_name).suffix.lower())).write_bytes(yaml_data)
+        (Path(folder) / image).write_bytes(image_data)
+        try:
+            grid = load_map(Path(folder) / ("map" + Path(yaml_name).suffix.lower()))
+        except GridnavError as err:
+            message = str(err).replace(str(Path(folder) / "map"), Path(yaml_name).stem).replace(folder + "/", "")
+            raise InvalidRequestError(message) from None
+    if grid.rows * grid.cols > limits.max_cells:
+        raise RequestError(413, f"the map of {grid.rows}x{grid.cols} cells is larger than the limit of "
+                                f"{limits.max_cells} cells")
+    return grid, yaml_name
 
 
 def create_app(grid: Grid | None = None, *, name: str | None = None, start: tuple[int, int] | None = None,
@@ -260,6 +319,15 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
         return JSONResponse({**wire.encode_grid(loaded, name=Path(upload_name).name), "start": None, "goal": None,
                              "preset": {}})
 
+    async def api_map_files(request: Request) -> Response:
+        data = await read_body(request, limits.max_request_bytes)
+        try:
+            body = json.loads(data)
+        except (UnicodeDecodeError, json.JSONDecodeError) as err:
+            raise RequestError(400, f"the request body is not JSON: {err}") from None
+        loaded, shown = load_upload_files(body.get("files") if isinstance(body, dict) else None, limits)
+        return JSONResponse({**wire.encode_grid(loaded, name=shown), "start": None, "goal": None, "preset": {}})
+
     async def api_plan(request: Request) -> Response:
         data = await read_body(request, limits.max_request_bytes)
         try:
@@ -282,6 +350,7 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
         Route("/", page),
         Route("/api/options", api_options),
         Route("/api/map", api_map, methods=["GET", "POST"]),
+        Route("/api/map/files", api_map_files, methods=["POST"]),
         Route("/api/plan", api_plan, methods=["POST"]),
         Mount("/static", StaticFiles(directory=str(static)), name="static"),
     ]

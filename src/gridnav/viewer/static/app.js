@@ -1,5 +1,5 @@
 // The viewer page: edit a map, choose what the registry offers, run plans and play their traces.
-import { decodeMap, decodeMask, encodeMap, decodePlan, b64ToBytes } from "./wire.js";
+import { decodeMap, decodeMask, encodeMap, decodePlan, b64ToBytes, bytesToB64 } from "./wire.js";
 import { MapView, Player } from "./render.js";
 
 const $ = (sel, root = document) => root.querySelector(sel);
@@ -579,12 +579,20 @@ async function loadServerMap() {
   return decodeMap(await response.json());
 }
 
-async function upload(file) {
-  const response = await fetch(`api/map?name=${encodeURIComponent(file.name)}`, { method: "POST", body: file });
+// One map file as the raw body; several (a map_server .yaml and its image) as base64 in JSON.
+async function upload(files) {
+  let response;
+  if (files.length === 1) {
+    response = await fetch(`api/map?name=${encodeURIComponent(files[0].name)}`, { method: "POST", body: files[0] });
+  } else {
+    const parts = await Promise.all([...files].map(async (f) => ({ name: f.name, data: bytesToB64(new Uint8Array(await f.arrayBuffer())) })));
+    response = await fetch("api/map/files", { method: "POST", headers: { "Content-Type": "application/json" },
+                                              body: JSON.stringify({ files: parts }) });
+  }
   const answer = await response.json();
   if (!response.ok) { say(answer.error); return; }
   setMap(decodeMap(answer));
-  say(`opened ${file.name}: ${viewer.map.rows} x ${viewer.map.cols}; set a start and a goal`, true);
+  say(`opened ${viewer.map.name}: ${viewer.map.rows} x ${viewer.map.cols}; set a start and a goal`, true);
 }
 
 function attachControls() {
@@ -606,7 +614,11 @@ function attachControls() {
     fitCamera();
     redrawAll();
   });
-  $("#upload").addEventListener("change", () => { const f = $("#upload").files[0]; if (f) upload(f); });
+  $("#upload").addEventListener("change", () => {
+    const files = [...$("#upload").files];
+    $("#upload").value = "";  // the next choice starts afresh (and the same file may be chosen again)
+    if (files.length) upload(files);
+  });
   $("#new-map").onclick = () => {
     const rows = parseInt($("#new-rows").value, 10), cols = parseInt($("#new-cols").value, 10);
     if (!(rows > 0 && cols > 0 && rows * cols <= 4096 * 4096)) { say("a new map needs rows and cols >= 1, at most 4096 x 4096 cells"); return; }
