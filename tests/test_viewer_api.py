@@ -259,7 +259,8 @@ def test_a_map_server_yaml_uploads_with_its_image_and_names_stay_names(client):
     grid = wire.decode_grid(answer.json())
     np.testing.assert_array_equal(grid.blocked, expected.blocked)
     assert grid.resolution == expected.resolution and grid.origin == expected.origin
-    assert answer.json()["name"] == "map.yaml"
+    assert answer.json()["name"] == "map.yaml" and expected.unknown.any()
+    np.testing.assert_array_equal(wire.decode_mask(answer.json()["unknown"], grid.shape), expected.unknown)
     for named in ("/etc/passwd", "../" + image_name, "sub/" + image_name, ".."):
         doctored = yaml_text.replace(f"image: {image_name}", f"image: {named}").encode()
         reason = error_of(client.post("/api/map/files", json=files_body(("map.yaml", doctored), (image_name, image))), 400)

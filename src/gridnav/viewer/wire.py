@@ -2,7 +2,9 @@
 
 A grid travels as JSON: ``shape``, ``blocked`` (``numpy.packbits`` of the
 row-major mask, most significant bit first, base64) and optionally ``cost``
-(float32 little-endian, base64), ``resolution`` and ``origin``.
+(float32 little-endian, base64), ``resolution``, ``origin`` and, from the server, ``unknown``
+(packed bits of the cells the map did not know, for display; ``blocked`` already says how they
+plan).
 
 A plan travels as one binary message, so a trace of a million events costs a
 few array copies rather than a million JSON objects::
@@ -69,6 +71,7 @@ def encode_grid(grid: Grid, *, name: str | None = None) -> dict[str, Any]:
         "cost": None if grid.cost is None else _b64(grid.cost.astype("<f4").ravel()),
         "resolution": grid.resolution,
         "origin": None if grid.origin is None else list(grid.origin),
+        "unknown": None if grid.unknown is None or not grid.unknown.any() else encode_mask(grid.unknown),
         "name": name,
     }
     return record

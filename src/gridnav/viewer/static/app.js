@@ -471,7 +471,7 @@ function hover(panel, cell) {
     parts.push(`x ${x.toFixed(3)} m, y ${y.toFixed(3)} m`);
   }
   const inflated = viewer.panels.some((p) => p.view.inflated && p.view.inflated[i]);
-  parts.push(m.blocked[i] ? "blocked" : inflated ? "inside the robot's radius of a wall" : m.cost ? `cost ${m.cost[i]}` : "free");
+  parts.push(m.blocked[i] ? (m.unknown && m.unknown[i] ? "unknown (planned as blocked)" : "blocked") : inflated ? "inside the robot's radius of a wall" : m.cost ? `cost ${m.cost[i]}` : "free");
   for (const p of viewer.panels) {
     if (!p.player || p.root.hidden) continue;
     const v = p.player.valuesAt(i);
@@ -625,6 +625,12 @@ function attachControls() {
     setMap(emptyMap(rows, cols));
   };
   window.addEventListener("resize", () => redrawAll());
+  window.addEventListener("keydown", (e) => {
+    if (e.target.closest && e.target.closest("input, select, textarea, button")) return;
+    if (e.key === " ") { e.preventDefault(); if (viewer.playing) viewer.playing = false; else play(); }
+    else if (e.key === "s" || e.key === "ArrowRight") step();
+    else if (e.key === "e" || e.key === "End") finishAll();
+  });
   attachSaving();
 }
 

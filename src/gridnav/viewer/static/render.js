@@ -5,6 +5,7 @@ const rgba = (r, g, b) => (255 << 24) | (b << 16) | (g << 8) | r;  // little-end
 export const COLORS = {
   free: rgba(255, 255, 255), blocked: rgba(52, 58, 64), open: rgba(152, 251, 152),
   closed: rgba(175, 238, 238), current: rgba(255, 99, 71), inflated: rgba(255, 204, 128),
+  unknown: rgba(160, 160, 160),
 };
 const OPEN_STATE = 1, CLOSED_STATE = 2;
 
@@ -46,7 +47,7 @@ export class MapView {
 
   cellColor(i) {
     const m = this.map;
-    if (m.blocked[i]) return COLORS.blocked;
+    if (m.blocked[i]) return m.unknown && m.unknown[i] ? COLORS.unknown : COLORS.blocked;
     if (this.inflated && this.inflated[i]) return COLORS.inflated;
     const s = this.state[i];
     if (s === CLOSED_STATE) return COLORS.closed;

@@ -34,8 +34,9 @@ export function decodeMap(record) {
     const bytes = b64ToBytes(record.cost);
     cost = new Float32Array(bytes.buffer, bytes.byteOffset, n).slice();
   }
+  const unknown = record.unknown ? decodeMask(record.unknown, n) : null;
   return {
-    rows, cols, blocked, cost,
+    rows, cols, blocked, cost, unknown,
     resolution: record.resolution ?? null, origin: record.origin ?? null, name: record.name ?? null,
     start: record.start ?? null, goal: record.goal ?? null, preset: record.preset ?? {},
   };
