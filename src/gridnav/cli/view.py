@@ -65,6 +65,7 @@ def view_command(map_path, start, goal, html, host, port, no_browser, unknown, *
         sock = bind_socket(host, port)
     except OSError as err:
         raise click.BadParameter(f"cannot listen on {host}:{port}: {err.strerror or err}", param_hint="--port") from None
+    _warm_up(preset)
     bound_port = sock.getsockname()[1]
     shown = f"[{host}]" if ":" in host else host
     url = f"http://{shown}:{bound_port}/"
@@ -74,3 +75,14 @@ def view_command(map_path, start, goal, html, host, port, no_browser, unknown, *
     click.echo(f"gridnav viewer on {url} (Ctrl+C to stop)")
     serve(app, sock, open_browser=not no_browser, url=url)
     return EXIT_OK
+
+
+def _warm_up(preset: dict) -> None:
+    # Load the compiled kernel of the preset algorithm before the page asks: the first run in the
+    # page then shows the search's own time, not the kernel's loading.
+    import numpy as np
+
+    from ..grid import Grid
+    from ..planner import plan
+
+    plan(Grid(np.zeros((3, 3), dtype=bool)), (0, 0), (2, 2), trace=True, **preset)
