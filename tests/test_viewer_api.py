@@ -122,8 +122,11 @@ def test_plan_matches_the_library_and_the_trace_is_exact(client):
     header, columns = post_plan(client, plan_body(grid, (0, 0), (39, 49), heuristic="manhattan", neighborhood=4))
     assert header["result"]["status"] == "FOUND"
     expected = gridnav.plan(grid, (0, 0), (39, 49), heuristic="manhattan", neighborhood=4, trace=True)
-    assert header["result"] == json.loads(json.dumps(expected.to_dict())) | {"time_s": header["result"]["time_s"],
-                                                                          "backend": header["result"]["backend"]}
+    timings = {k: header["result"][k] for k in ("time_s", "setup_s", "backend")}
+    assert header["result"] == json.loads(json.dumps(expected.to_dict())) | timings
+    assert timings["setup_s"] >= 0 and (header["setup_detail"] != "") == (timings["setup_s"] > 0)
+    again, _ = post_plan(client, plan_body(grid, (0, 0), (39, 49), heuristic="manhattan", neighborhood=4))
+    assert again["result"]["setup_s"] == 0.0 and again["setup_detail"] == ""  # paid once, by the first run
     trace = expected.trace
     assert header["events"] == len(trace) and header["expansions"] == len(trace.order)
     np.testing.assert_array_equal(columns["kind"], trace.kind)
@@ -287,9 +290,8 @@ def test_static_files_stay_inside_the_package(client):
 
 # ------------------------------------------------------------------ command line
 def test_view_html_writes_one_self_contained_page(tmp_path, capsys):
-    folder = require_shared_data("movingai")
     out = tmp_path / "search.html"
-    code, stdout, _ = run_cli(["view", folder / "arena.map", "--start", "3,3", "--goal", "40,40", "--html", out,
+    code, stdout, _ = run_cli(["view", "example:arena.map", "--start", "3,3", "--goal", "40,40", "--html", out,
                                "--algorithm", "dijkstra"], capsys)
     assert code == 0 and "wrote" in stdout
     page = out.read_text()
@@ -297,7 +299,8 @@ def test_view_html_writes_one_self_contained_page(tmp_path, capsys):
     assert 'src="' not in page and "href=\"static" not in page
     embedded = json.loads(page.split('id="gridnav-embedded">')[1].split("</script>")[0])
     header, columns = wire.decode_plan(base64.b64decode(embedded["plan"]))
-    expected = gridnav.plan(gridnav.load_map(folder / "arena.map"), (3, 3), (40, 40), algorithm="dijkstra", trace=True)
+    expected = gridnav.plan(gridnav.load_map(gridnav.examples.path("arena.map")), (3, 3), (40, 40),
+                            algorithm="dijkstra", trace=True)
     assert header["result"]["length"] == expected.length and header["events"] == len(expected.trace)
     assert header["options"]["algorithm"] == "dijkstra"
 
@@ -310,12 +313,23 @@ def test_view_html_writes_one_self_contained_page(tmp_path, capsys):
     (["--start", "3,3", "--goal", "4,4", "--html", "{out}", "--weight", "0.5"], "0.5"),
 ])
 def test_view_html_bad_input_is_one_line_and_no_file(tmp_path, capsys, args, words):
-    folder = require_shared_data("movingai")
     out = tmp_path / "page.html"
-    argv = ["view", folder / "arena.map"] + [a.format(out=out, tmp=tmp_path) for a in args]
+    argv = ["view", "example:arena.map"] + [a.format(out=out, tmp=tmp_path) for a in args]
     code, _, err = run_cli(argv, capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
-    assert not out.exists()
+    assert not out.exists() and list(tmp_path.iterdir()) == []  # no temporary file left either
+
+
+def test_view_html_never_writes_over_its_map_and_reads_maps_as_load_map_does(tmp_path, capsys):
+    page = tmp_path / "arena.html"  # a Moving AI map is known by its header, whatever its name
+    original = gridnav.examples.path("arena.map").read_bytes()
+    page.write_bytes(original)
+    code, _, err = run_cli(["view", page, "--start", "3,3", "--goal", "40,40", "--html", page], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and page.read_bytes() == original
+    code, _, err = run_cli(["view", "example:no-such.map"], capsys)
+    assert code == 2 and "gridnav examples" in err
+    code, _, err = run_cli(["view", tmp_path, "--no-browser"], capsys)
+    assert code == 2 and "is a directory" in err
 
 
 def test_view_refuses_presets_without_a_map_or_that_the_algorithm_does_not_support(capsys):

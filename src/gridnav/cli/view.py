@@ -7,11 +7,11 @@ from pathlib import Path
 import click
 
 from . import EXIT_OK, cli
-from ._params import CELL, check_writable, planning_options
+from ._params import CELL, MAP, check_suffix, load_grid, map_inputs, map_options, planning_options, reserve_outputs
 
 
 @cli.command("view")
-@click.argument("map_path", metavar="[MAP]", required=False, type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("map_path", metavar="[MAP]", required=False, type=MAP)
 @click.option("--start", type=CELL, default=None, help="Start cell as ROW,COL (preset in the page; needed by --html).")
 @click.option("--goal", type=CELL, default=None, help="Goal cell as ROW,COL (preset in the page; needed by --html).")
 @click.option("--html", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -21,37 +21,35 @@ from ._params import CELL, check_writable, planning_options
 @click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True,
               help="Port to listen on (0: a free port).")
 @click.option("--no-browser", is_flag=True, help="Do not open a web browser on the page.")
-@click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
-              help="How unknown cells of a ROS map or image plan [default: blocked].")
+@map_options
 @planning_options
-def view_command(map_path, start, goal, html, host, port, no_browser, unknown, **plan_options) -> int:
+def view_command(map_path, start, goal, html, host, port, no_browser, unknown, resolution, origin,
+                 **plan_options) -> int:
     """Open MAP (any format gridnav reads, or none: an empty map) in the web viewer.
+
+    MAP is a map file or example:NAME, a map shipped with gridnav ('gridnav examples' lists them).
 
     The page paints walls and costs, drags start and goal, runs every registered
     algorithm with its options and plays the search. With --html, plan from
     --start to --goal and write a static page instead (no server). The planning
     options preset the page's first configuration.
     """
-    from ..io import load_map
-
-    grid = None
-    if map_path is not None:
-        grid = load_map(map_path) if unknown is None else load_map(map_path, unknown=unknown)
-    elif unknown is not None or start is not None or goal is not None:
-        raise click.UsageError("--unknown, --start and --goal apply to a MAP file; give one")
+    if map_path is None and any(v is not None for v in (unknown, resolution, origin, start, goal)):
+        raise click.UsageError("--unknown, --resolution, --origin, --start and --goal apply to a MAP file; give one")
+    files = {}
+    if html is not None:
+        if map_path is None or start is None or goal is None:
+            raise click.UsageError("--html needs a MAP, --start R,C and --goal R,C")
+        check_suffix(html, (".html", ".htm"), "--html")
+        files = reserve_outputs({"--html": html}, map_inputs(map_path))  # never the map, a device or a link's target
+    grid = None if map_path is None else load_grid(map_path, unknown, resolution, origin)
     for name, cell in (("start", start), ("goal", goal)):
         if cell is not None and grid is not None:
             grid.check_cell(cell, name)
     if html is not None:
-        if grid is None or start is None or goal is None:
-            raise click.UsageError("--html needs a MAP, --start R,C and --goal R,C")
-        if html.suffix.lower() not in (".html", ".htm"):
-            raise click.BadParameter(f"{str(html)!r} must end in .html", param_hint="--html")
-        check_writable(html, "--html")
-        from ..io.atomic import atomic_write_text
         from ..viewer import render_static_page
 
-        atomic_write_text(html, render_static_page(grid, start, goal, name=map_path.name, **plan_options))
+        files["--html"].commit_text(render_static_page(grid, start, goal, name=map_path.name, **plan_options))
         click.echo(f"wrote {html}")
         return EXIT_OK
 

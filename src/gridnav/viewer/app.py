@@ -170,7 +170,8 @@ def plan_request(body: dict[str, Any], limits: Limits, cache: PlannerCache | Non
     o = planner.options
     extra = {"options": o.as_dict(), "effective_heuristic": o.effective_heuristic, "notes": notes,
              "path_kind": planner.spec.path_kind, "start": list(start), "goal": list(goal),
-             "cost_bound": planner.spec.cost_bound(o), "robot_radius_m": radius}
+             "cost_bound": planner.spec.cost_bound(o), "robot_radius_m": radius,
+             "setup_detail": planner.setup_detail if result.setup_s > 0 else ""}
     if radius is not None:  # the cells the robot's body rules out, for the page to show
         original = wire.decode_grid(record, max_cells=limits.max_cells).blocked
         extra["inflated"] = wire.encode_mask(grid.blocked & ~original)

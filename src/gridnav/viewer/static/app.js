@@ -49,6 +49,7 @@ class Panel {
       ["expanded", r.expanded, r.expanded], ["visited", r.visited, r.visited],
       ["path nodes", r.path_nodes, r.path_nodes], ["turns", r.turns, r.turns],
       ["time", `${(r.time_s * 1e3).toFixed(3)} ms (${r.backend})`, r.time_s],
+      ...(r.setup_s > 0 ? [["setup", `${(r.setup_s * 1e3).toFixed(3)} ms (once per process: ${h.setup_detail})`, r.setup_s]] : []),
       ["trace", `${h.events} events` + (this.player ? `, ${this.player.expanded} of ${h.expansions ?? 0} expansions shown` : ""),
         this.player ? this.player.expanded : 0],
     ];
