@@ -300,7 +300,10 @@ def test_paint_costs_and_the_saved_files_read_back(page, map_path, tmp_path):
     cost = np.array(cost).reshape(rows, cols)
     assert cost[a[0], a[1]] == 7.5 and set(np.unique(cost)) == {1.0, 7.5}
     costed = gridnav.Grid(grid.blocked, cost=cost)
-    Select(page.find_element(By.CSS_SELECTOR, "#config-a [name=algorithm]")).select_by_value("dijkstra")
+    algorithm = Select(page.find_element(By.CSS_SELECTOR, "#config-a [name=algorithm]"))
+    offered = {o.get_attribute("value"): o.is_enabled() for o in algorithm.options}
+    assert offered == {name: spec.cell_costs for name, spec in gridnav.ALGORITHMS.items()}  # jps: uniform cost only
+    algorithm.select_by_value("dijkstra")
     run_and_wait(page)
     expected = gridnav.plan(costed, start, goal, algorithm="dijkstra")
     assert float(metric(page, "cost")) == expected.cost and float(metric(page, "length")) == expected.length

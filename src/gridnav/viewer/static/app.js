@@ -210,9 +210,31 @@ function setMap(map) {
 }
 
 // The centre of a cell in map metres (Grid.cell_to_world: y grows up, towards row 0).
+// A cell's centre in metres, rounded as gridnav.robot.postprocess.path_to_world rounds it (to the
+// decimals of the origin and of half a cell, at most 9), so -1.975 is -1.975 and not -1.9749999999999996.
 function worldOf(m, cell) {
   const [ox, oy] = m.origin ?? [0, 0];
-  return [ox + (cell[1] + 0.5) * m.resolution, oy + (m.rows - cell[0] - 0.5) * m.resolution];
+  const d = worldDecimals(ox, oy, m.resolution);
+  return [roundHalfEven(ox + (cell[1] + 0.5) * m.resolution, d), roundHalfEven(oy + (m.rows - cell[0] - 0.5) * m.resolution, d)];
+}
+
+// Decimals of a number written as its shortest round-trip text (String in JavaScript, repr in Python).
+function decimalsOf(v) {
+  const match = String(Math.abs(v)).match(/^\d+(?:\.(\d+))?(?:e([+-]\d+))?$/);
+  return match ? (match[1] ?? "").replace(/0+$/, "").length - Number(match[2] ?? 0) : 0;
+}
+
+function worldDecimals(ox, oy, resolution) {
+  return Math.min(9, Math.max(0, ...[ox, oy, resolution / 2].map(decimalsOf)));
+}
+
+// NumPy's round: scale, round half to even, scale back.
+function roundHalfEven(v, d) {
+  const p = 10 ** d;
+  const y = v * p;
+  const f = Math.floor(y);
+  const r = y - f === 0.5 ? (f % 2 === 0 ? f : f + 1) : Math.round(y);
+  return r / p;
 }
 
 function endsOf() { return { start: viewer.start, goal: viewer.goal }; }
