@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai-jps bench-any-angle bench-runner
+.PHONY: demo test test-fast venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai-jps bench-any-angle bench-runner viewer-screenshot
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -45,6 +45,10 @@ bench-replan: $(STAMP)
 mutate: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[mutate]'
 	$(BIN)/python mutation/mutate.py $(MUTATE_ARGS)
+
+# The README's picture of the viewer, taken by its browser test (needs chromium and chromium-driver).
+viewer-screenshot: $(STAMP)
+	GRIDNAV_VIEWER_SCREENSHOT=docs/images/viewer.png $(BIN)/python -m pytest -q tests/test_viewer_browser.py -k click_start
 
 # The loader fuzz tests with many more mutated files (about 20 minutes on 2 cores); not in CI.
 fuzz: $(STAMP)

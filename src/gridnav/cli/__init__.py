@@ -123,4 +123,4 @@ def _command(argv: list[str] | None) -> str:
 
 
 # The commands register themselves on the group when imported.
-from . import bench, examples, field, info, paper, plan, replan  # noqa: E402,F401
+from . import bench, examples, field, info, paper, plan, replan, view  # noqa: E402,F401
