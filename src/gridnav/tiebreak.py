@@ -34,7 +34,7 @@ from .errors import InvalidRequestError
 
 __all__ = [
     "QUANTUM_BITS", "QUANTUM_SCALE", "COARSEST_QUANTUM_BITS", "MAX_COST_SPAN", "MAX_F_SPAN",
-    "priority_key", "cost_span", "key_scale", "search_key_scale", "field_key_scale",
+    "priority_key", "cost_span", "key_scale", "search_key_scale", "field_key_scale", "any_angle_key_scale",
 ]
 
 QUANTUM_BITS = 30
@@ -101,3 +101,26 @@ def search_key_scale(grid, options) -> float:
 def field_key_scale(grid) -> float:
     """:func:`key_scale` for a distance field on ``grid`` (every engine calls this): ``g`` only, no ``h``."""
     return key_scale(grid.min_cost, cost_span(grid.free_count, grid.min_cost, grid.max_cost))
+
+
+def any_angle_key_scale(grid, nodes: str) -> float:
+    """:func:`key_scale` for Theta* and Lazy Theta* on ``grid`` with ``nodes`` (``"centers"`` or ``"corners"``).
+
+    ``f = g + h``. Every ``g`` such a search gives a node is at most the ``g``
+    of a node it expanded earlier plus one unit move of the 8-neighbour graph
+    (path 2 is taken only when it costs no more than path 1; on a uniform grid
+    it is no longer, by the triangle inequality; Lazy Theta*'s repair is one
+    unit move from a closed node), and a unit move costs at most
+    ``sqrt(2) * max_cost`` (a segment costs at most its length times the
+    dearest cell). A chain of expansions visits each node once, so ``g`` is
+    bounded by :func:`cost_span` over the nodes a move can reach: the free
+    cells, or the corners of a free cell (at most four per free cell). ``h``
+    is the Euclidean distance between opposite corners of the node grid.
+    """
+    rows, cols = grid.rows, grid.cols
+    if nodes == "corners":
+        count, rows, cols = min(4 * grid.free_count, (rows + 1) * (cols + 1)), rows + 1, cols + 1
+    else:
+        count = grid.free_count
+    span = cost_span(count, grid.min_cost, grid.max_cost) + math.hypot(rows - 1, cols - 1)
+    return key_scale(grid.min_cost, span)

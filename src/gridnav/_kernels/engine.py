@@ -78,7 +78,7 @@ from .layout import (
 __all__ = [
     "KernelSearch", "PaddedMap", "Workspace", "QueryEnds", "NO_ENDS", "CHUNK_EXPANSIONS", "MAX_GENERATION",
     "INT32_CELLS",
-    "legal_move_map", "flat_offsets", "workspace_bytes_per_cell", "trace_path",
+    "legal_move_map", "flat_offsets", "expansion_limit", "workspace_bytes_per_cell", "trace_path",
 ]
 
 # Expansions between two readings of the clock when a time limit is set.
@@ -95,6 +95,12 @@ _STATUS = {FOUND: PlanStatus.FOUND, NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: 
 
 # Kernel classes whose compiled code is loaded in this process (see KernelSearch.setup_s).
 _LOADED: set[type] = set()
+
+
+def expansion_limit(max_expansions: int | None) -> int:
+    """The ``max_expansions`` slot of a kernel: -1 for none; a limit beyond any search's reach is no limit,
+    clamped so every whole number fits the int64 slot."""
+    return -1 if max_expansions is None else min(max_expansions, _NO_BUDGET)
 
 
 def workspace_bytes_per_cell(has_cost: bool, bfs: bool, neighborhood: int = 8) -> int:
@@ -178,9 +184,11 @@ class PaddedMap:
 
     def __init__(self, grid: Grid, neighborhood: int, corner_cutting: str):
         rows, cols = grid.shape
+        self.shape = grid.shape  # of the nodes a trace names: the map's cells
         self.width = width = cols + 2
         self.cells = (rows + 2) * width
         self.moves = legal_move_map(grid.blocked, neighborhood, corner_cutting).reshape(-1)
+        self.has_cost = grid.cost is not None
         if grid.cost is None:
             self.cost = np.zeros(1, dtype=np.float64)
         else:
@@ -190,6 +198,11 @@ class PaddedMap:
         self.offsets, self.steps = flat_offsets(neighborhood, width)
         for array in (self.moves, self.cost, self.offsets, self.steps):
             array.setflags(write=False)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the per-map arrays (the cost array only when the grid has costs)."""
+        return int(self.moves.nbytes + (self.cost.nbytes if self.has_cost else 0))
 
     def unpad(self, index: np.ndarray) -> np.ndarray:
         """Padded indices (-1 = none) -> (K, 2) ``(row, col)`` (``(-1, -1)`` for none)."""
@@ -272,7 +285,8 @@ class Workspace:
 
 
 def _dispatchers(cls: type) -> list:
-    """The numba functions defined in the module of ``cls`` and in this one (none with NUMBA_DISABLE_JIT).
+    """The numba functions defined in the module of ``cls`` and, unless ``cls.engine_kernels`` is false, in this
+    one (none with NUMBA_DISABLE_JIT).
 
     Those are the functions a kernel class calls from Python. Helpers declared
     ``inline="always"`` are left out: they are compiled into their callers, and
@@ -281,7 +295,7 @@ def _dispatchers(cls: type) -> list:
     import sys
 
     found = []
-    for name in {cls.__module__, __name__}:
+    for name in {cls.__module__, __name__} if cls.engine_kernels else {cls.__module__}:
         for value in vars(sys.modules[name]).values():
             if (hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name
                     and getattr(value, "targetoptions", {}).get("inline") != "always"):
@@ -301,6 +315,13 @@ class KernelSearch:
     budget)``, which calls the kernel (growing buffers it reports full) and
     returns ``FOUND``, ``NO_PATH``, ``LIMIT_REACHED`` or ``PAUSED``.
 
+    A kernel with a map of its own (another node grid, another ``ints``
+    layout) replaces ``_build`` (``self.map``: ``cells``, ``width``,
+    ``shape``, ``nbytes``, ``unpad``; ``self.template``; ``self.floats``),
+    ``_padded_cells`` and ``_bytes_per_cell`` (the memory check made before
+    anything is allocated) and ``_search``; it keeps the index dtype, the
+    memory check, the workspace pool shared by threads and the loading.
+
     ``setup_s`` is the time this instance spent loading the class's compiled
     code (numba's cache or a compilation): non-zero only for the first instance
     of the class in a process, 0.0 for every later one.
@@ -309,32 +330,21 @@ class KernelSearch:
     #: The map and query of the loading search: the smallest problem that runs the whole kernel
     #: (a free 2x3 map, corner to corner, so the path has a diagonal step with 8 neighbours).
     WARM_UP_SHAPE = (2, 3)
+    #: Whether queries call this module's compiled functions (``trace_path``, from :meth:`_found`).
+    engine_kernels = True
 
     def __init__(self, grid: Grid, options: PlanOptions):
         self.grid = grid
         self.options = options
         rows, cols = grid.shape
-        cells = (rows + 2) * (cols + 2)
+        cells = self._padded_cells()
         # Cell indices (parents, queues, heap positions) are int32 up to 2**31 - 1 padded cells, else int64.
         self.index_dtype = np.dtype(np.int32) if cells <= INT32_CELLS else np.dtype(np.int64)
-        per_cell = workspace_bytes_per_cell(grid.cost is not None, bfs=True) + 3  # + legal_move_map's temporaries
-        if self.index_dtype.itemsize == 8:
-            per_cell += 8
+        per_cell = self._bytes_per_cell()
         check_fits(f"a planner's workspace for the {rows}x{cols} grid ({per_cell} bytes per cell)", cells * per_cell,
                    "plan on a part of the map, or a coarser one")
-        self.map = m = PaddedMap(grid, options.neighborhood, options.corner_cutting)
-        template = np.zeros(N_INTS, dtype=np.int64)
-        template[I_WIDTH] = m.width
-        template[I_NEIGHBORS] = options.neighborhood
-        template[I_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
-        # A limit beyond any search's reach is no limit: clamped, so every whole number fits the int64 slot.
-        template[I_MAX_EXPANSIONS] = -1 if options.max_expansions is None else min(options.max_expansions, _NO_BUDGET)
-        template[I_HAS_COST] = 0 if grid.cost is None else 1
         self.floats = np.zeros(N_FLOATS, dtype=np.float64)
-        self.floats[F_WEIGHT] = options.weight
-        self.floats[F_H_SCALE] = grid.min_cost
-        self._configure(template)
-        self.template = template
+        self._build()
         # A query takes an idle workspace (or makes one) and puts it back, so threads sharing a
         # Planner never share a workspace; the map's arrays are only read.
         self._lock = threading.Lock()
@@ -349,6 +359,31 @@ class KernelSearch:
                 _LOADED.add(type(self))  # its kernels are in memory already (another class called them)
             else:
                 self.setup_s = self._load()
+
+    def _padded_cells(self) -> int:
+        """Cells of the workspace arrays: the padded map's."""
+        rows, cols = self.grid.shape
+        return (rows + 2) * (cols + 2)
+
+    def _bytes_per_cell(self) -> int:
+        """Bytes per padded cell a planner needs while it is built (checked before anything is allocated)."""
+        per_cell = workspace_bytes_per_cell(self.grid.cost is not None, bfs=True) + 3  # + legal_move_map's temporaries
+        return per_cell + (8 if self.index_dtype.itemsize == 8 else 0)
+
+    def _build(self) -> None:
+        """Make ``self.map``, ``self.template`` (the ``ints`` of every query) and fill ``self.floats``."""
+        options, grid = self.options, self.grid
+        self.map = m = PaddedMap(grid, options.neighborhood, options.corner_cutting)
+        template = np.zeros(N_INTS, dtype=np.int64)
+        template[I_WIDTH] = m.width
+        template[I_NEIGHBORS] = options.neighborhood
+        template[I_HEURISTIC] = HEURISTICS[options.effective_heuristic].code
+        template[I_MAX_EXPANSIONS] = expansion_limit(options.max_expansions)
+        template[I_HAS_COST] = 0 if grid.cost is None else 1
+        self.floats[F_WEIGHT] = options.weight
+        self.floats[F_H_SCALE] = grid.min_cost
+        self._configure(template)
+        self.template = template
 
     def _load(self) -> float:
         """Run one search on a tiny map so numba loads (or compiles) every kernel this class calls; its seconds.
@@ -407,11 +442,9 @@ class KernelSearch:
         One workspace unless queries ran at the same time from several threads:
         then one per query that ran at once.
         """
-        m = self.map
-        own = m.moves.nbytes + (m.cost.nbytes if self.grid.cost is not None else 0)
         with self._lock:
             held = sum(ws.nbytes for ws in self._workspaces)
-        return int(own + held)
+        return int(self.map.nbytes + held)
 
     @property
     def workspace_count(self) -> int:
@@ -468,18 +501,7 @@ class KernelSearch:
             ints[I_TRACE] = 1
             ws.start_events()
 
-        limit = self.options.time_limit_s
-        if limit is None:
-            status = self._step(ws, ints, _NO_BUDGET)
-        else:
-            deadline = time.perf_counter() + limit
-            status = self._step(ws, ints, 0)  # only puts the start in the open list
-            while status == PAUSED:
-                if time.perf_counter() > deadline:
-                    status = LIMIT_REACHED
-                    break
-                status = self._step(ws, ints, CHUNK_EXPANSIONS)
-
+        status = self._run(ws, ints)
         events = self._events(ws, int(ints[I_EVENTS])) if trace else None
         expanded = int(ints[I_EXPANDED])
         visited = int(ints[I_VISITED])
@@ -487,6 +509,19 @@ class KernelSearch:
             return Outcome(_STATUS[status], expanded=expanded, visited=visited, trace=events)
         path, cost, length = self._found(ws, ints)
         return Outcome(PlanStatus.FOUND, path, cost, expanded, visited, events, length=length)
+
+    def _run(self, ws: Workspace, ints: np.ndarray) -> int:
+        """Run the kernel to its end, or in chunks between readings of the clock with ``time_limit_s``."""
+        limit = self.options.time_limit_s
+        if limit is None:
+            return self._step(ws, ints, _NO_BUDGET)
+        deadline = time.perf_counter() + limit
+        status = self._step(ws, ints, 0)  # only puts the start in the open list
+        while status == PAUSED:
+            if time.perf_counter() > deadline:
+                return LIMIT_REACHED
+            status = self._step(ws, ints, CHUNK_EXPANSIONS)
+        return status
 
     def _found(self, ws: Workspace, ints: np.ndarray) -> tuple[np.ndarray, float, float]:
         """The path found (unpadded cells, start first), its cost and its length; read from the workspace."""
@@ -498,7 +533,7 @@ class KernelSearch:
         m = self.map
         # Copies: the buffers belong to the workspace, which the next query reuses.
         trace = SearchTrace.from_events(
-            self.grid.shape, ws.ev_kind[:n].copy(), m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]),
+            m.shape, ws.ev_kind[:n].copy(), m.unpad(ws.ev_cell[:n]), m.unpad(ws.ev_parent[:n]),
             ws.ev_value[:n].copy(),
         )
         if len(ws.ev_kind) > 16 * 4096:

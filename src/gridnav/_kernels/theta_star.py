@@ -28,17 +28,17 @@ import numpy as np
 from ..geometry import vertex_pinched
 from ..grid import Cell, Grid
 from ..neighborhoods import CORNER_RULES, OFFSETS
-from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..trace import SearchTrace
+from ..tiebreak import any_angle_key_scale
 from ._jit import njit
-from .engine import CHUNK_EXPANSIONS, KernelSearch, Workspace, legal_move_map
+from .engine import KernelSearch, PaddedMap, Workspace, expansion_limit, legal_move_map
 from .events import NAN, record
 from .heap import heap_rows, pop, push
 from .keys import key
 from .layout import (
-    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, FOUND, HEAP_FULL, LIMIT_REACHED, NO_PATH, PAUSED, TRACE_FULL,
+    EV_EXPAND, EV_OPEN, EV_UPDATE, EVENTS_PER_EXPANSION, F_H_SCALE, F_KEY_SCALE, FOUND, HEAP_FULL, LIMIT_REACHED,
+    NO_PATH, PAUSED, TRACE_FULL,
 )
 from .sight import NO_SIGHT, sees, segment
 
@@ -64,13 +64,12 @@ T_STARTED = 15      # state
 T_EVENTS = 16       # state
 N_T_INTS = 17
 
-F_H_SCALE = 0
+# ``floats``: the engine's layout (F_H_SCALE: the grid's smallest cost; F_KEY_SCALE: any_angle_key_scale).
 PUSHES_PER_EXPANSION = 8
 INITIAL_HEAP_ROWS = 1024
-_NO_BUDGET = 2**62
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, a, b):
     ar = a // node_width - 1
     ac = a - (ar + 1) * node_width - 1
@@ -79,7 +78,7 @@ def _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, a, b)
     return segment(blocked, cost, cell_width, corners, rule, has_cost, ar, ac, br, bc)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sees(blocked, cell_width, corners, rule, node_width, a, b):
     ar = a // node_width - 1
     ac = a - (ar + 1) * node_width - 1
@@ -88,7 +87,7 @@ def _sees(blocked, cell_width, corners, rule, node_width, a, b):
     return sees(blocked, cell_width, corners, rule, ar, ac, br, bc)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _h(node, node_width, goal_r, goal_c, h_scale):
     r = node // node_width
     c = node - r * node_width
@@ -115,6 +114,7 @@ def theta_star(blocked, cost, moves, pinched, offsets, steps, ints, floats, stam
     seen = 2 * ints[T_GEN]
     closed = seen + 1
     h_scale = floats[F_H_SCALE]
+    key_scale = floats[F_KEY_SCALE]
     capacity = heap.shape[0] - 1
     room = ev_kind.shape[0] - EVENTS_PER_EXPANSION - 1  # + 1: Lazy Theta*'s repair event
     no_pos = np.empty(0, dtype=np.int32)
@@ -132,7 +132,7 @@ def theta_star(blocked, cost, moves, pinched, offsets, steps, ints, floats, stam
         stamp[start] = seen
         g[start] = 0.0
         parent[start] = start
-        size = push(heap, no_pos, 0, key(h0), key(h0), counter, start)
+        size = push(heap, no_pos, 0, key(h0, key_scale), key(h0, key_scale), counter, start)
         counter += 1
         visited = 1
         if tracing:
@@ -254,7 +254,7 @@ def theta_star(blocked, cost, moves, pinched, offsets, steps, ints, floats, stam
             if sv < seen:
                 visited += 1
                 stamp[v] = seen
-            size = push(heap, no_pos, size, key(f), key(h), counter, v)
+            size = push(heap, no_pos, size, key(f, key_scale), key(h, key_scale), counter, v)
             counter += 1
             if tracing:
                 events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
@@ -310,28 +310,25 @@ def corner_move_map(blocked: np.ndarray) -> np.ndarray:
     return moves
 
 
-class ThetaStarKernel(KernelSearch):
-    """Drives :func:`theta_star` for one grid and options; workspaces reused across queries.
+class NodeMap:
+    """The read-only, per-map part of the kernel: the node grid's moves and pinched corners, the padded cell map.
 
-    Its own node grid and ``ints`` slots replace :class:`PaddedMap` and the
-    layout's; the workspace, its reuse across queries and threads
-    (:meth:`KernelSearch.search`) and the time-limit chunks are the engine's.
+    Plays :class:`gridnav._kernels.engine.PaddedMap`'s part for the engine:
+    ``cells``, ``width`` and ``unpad`` are the node grid's, ``shape`` its
+    size (what a trace names), ``nbytes`` every array.
     """
 
-    lazy = False
-
-    def __init__(self, grid: Grid, options: PlanOptions):
-        self.grid = grid
-        self.options = options
+    def __init__(self, grid: Grid, nodes: str, corner_cutting: str):
         rows, cols = grid.shape
-        self.corners = corners = options.nodes == "corners"
+        self.corners = corners = nodes == "corners"
         self.shape = (rows + 1, cols + 1) if corners else (rows, cols)
-        self.node_width = node_width = self.shape[1] + 2
-        self.cells = (self.shape[0] + 2) * node_width
-        cell_width = cols + 2
+        self.width = width = self.shape[1] + 2
+        self.cells = (self.shape[0] + 2) * width
+        self.cell_width = cell_width = cols + 2
         padded = np.ones((rows + 2, cell_width), dtype=np.uint8)
         padded[1:-1, 1:-1] = grid.blocked
         self.blocked = padded.reshape(-1)
+        self.has_cost = grid.cost is not None
         if grid.cost is None:
             self.cost = np.zeros(1, dtype=np.float64)
         else:
@@ -343,43 +340,67 @@ class ThetaStarKernel(KernelSearch):
             pinched = np.zeros((rows + 3, cols + 3), dtype=np.uint8)
             pinched[1:-1, 1:-1] = vertex_pinched(grid.blocked)
         else:
-            self.moves = legal_move_map(grid.blocked, 8, options.corner_cutting).reshape(-1)
+            self.moves = legal_move_map(grid.blocked, 8, corner_cutting).reshape(-1)
             pinched = np.zeros((rows + 2, cols + 2), dtype=np.uint8)
         self.pinched = pinched.reshape(-1)
-        self.offsets = np.array([dr * node_width + dc for dr, dc, _ in OFFSETS], dtype=np.int64)
+        self.offsets = np.array([dr * width + dc for dr, dc, _ in OFFSETS], dtype=np.int64)
         self.steps = np.array([step for _, _, step in OFFSETS], dtype=np.float64)
+        for array in (self.blocked, self.cost, self.moves, self.pinched, self.offsets, self.steps):
+            array.setflags(write=False)
+
+    unpad = PaddedMap.unpad
+
+    @property
+    def nbytes(self) -> int:
+        own = self.blocked.nbytes + self.moves.nbytes + self.pinched.nbytes
+        return int(own + (self.cost.nbytes if self.has_cost else 0))
+
+
+class ThetaStarKernel(KernelSearch):
+    """Drives :func:`theta_star` for one grid and options; workspaces reused across queries.
+
+    Its own node grid (:class:`NodeMap`) and ``ints`` slots replace the
+    engine's :class:`PaddedMap` and layout; the index dtype, the memory check,
+    the workspaces shared by threads, the loading when the planner is built
+    and the time-limit chunks are the engine's (:class:`KernelSearch`).
+    """
+
+    lazy = False
+    engine_kernels = False  # its paths are polylines (``_polyline``), not the engine's trace_path
+
+    def _padded_cells(self) -> int:
+        rows, cols = self.grid.shape
+        return (rows + 3) * (cols + 3) if self.options.nodes == "corners" else (rows + 2) * (cols + 2)
+
+    def _bytes_per_cell(self) -> int:
+        # stamp 4, g 8, parent 4 (8 above INT32_CELLS), moves, pinched and blocked 1 each, costs 8, and the
+        # temporaries of the move maps (at most 8 while they are built).
+        per_cell = 4 + 8 + self.index_dtype.itemsize + 3 + (8 if self.grid.cost is not None else 0)
+        return per_cell + 8
+
+    def _build(self) -> None:
+        grid, options = self.grid, self.options
+        self.floats[F_H_SCALE] = grid.min_cost
+        self.floats[F_KEY_SCALE] = any_angle_key_scale(grid, options.nodes)  # refuses as the reference does
+        self.map = m = NodeMap(grid, options.nodes, options.corner_cutting)
         template = np.zeros(N_T_INTS, dtype=np.int64)
-        template[T_NODE_WIDTH] = node_width
-        template[T_CELL_WIDTH] = cell_width
-        template[T_CORNERS] = 1 if corners else 0
+        template[T_NODE_WIDTH] = m.width
+        template[T_CELL_WIDTH] = m.cell_width
+        template[T_CORNERS] = 1 if m.corners else 0
         template[T_RULE] = CORNER_RULES[options.corner_cutting]
         template[T_LAZY] = 1 if self.lazy and grid.cost is None else 0
         template[T_HAS_COST] = 0 if grid.cost is None else 1
-        template[T_MAX_EXPANSIONS] = -1 if options.max_expansions is None else options.max_expansions
+        template[T_MAX_EXPANSIONS] = expansion_limit(options.max_expansions)
         self.template = template
-        self.floats = np.array([grid.min_cost], dtype=np.float64)
-        for array in (self.blocked, self.cost, self.moves, self.pinched, self.offsets, self.steps):
-            array.setflags(write=False)
-        self.workspace = self.new_workspace()
-        self._idle: list[Workspace] = [self.workspace]
 
-    def new_workspace(self) -> Workspace:
-        """A fresh workspace for this map (one per concurrent query)."""
-        return Workspace(self.cells, {"heap": heap_rows(min(INITIAL_HEAP_ROWS, max(self.cells, 16)))})
-
-    @property
-    def workspace_bytes(self) -> int:
-        own = self.blocked.nbytes + self.moves.nbytes + self.pinched.nbytes
-        return int(own + (self.cost.nbytes if self.grid.cost is not None else 0) + self.workspace.nbytes)
+    def _new_arrays(self, cells: int) -> dict[str, np.ndarray]:
+        return {"heap": heap_rows(min(INITIAL_HEAP_ROWS, max(cells, 16)))}
 
     def _index(self, node: Cell) -> int:
-        return (node[0] + 1) * self.node_width + node[1] + 1
+        return (node[0] + 1) * self.map.width + node[1] + 1
 
     def _search(self, ws: Workspace, starts: tuple[Cell, ...], goals: tuple[Cell, ...], trace: bool) -> Outcome:
-        import time
-
         (start,), (goal,) = starts, goals  # one of each: the registry gives Theta* no several_ends
-
         ints = self.template.copy()
         ints[T_START] = self._index(start)
         ints[T_GOAL] = goal_index = self._index(goal)
@@ -387,31 +408,22 @@ class ThetaStarKernel(KernelSearch):
         if trace:
             ints[T_TRACE] = 1
             ws.start_events()
-        limit = self.options.time_limit_s
-        if limit is None:
-            status = self._step(ws, ints, _NO_BUDGET)
-        else:
-            deadline = time.perf_counter() + limit
-            status = self._step(ws, ints, 0)  # only puts the start in the open list
-            while status == PAUSED:
-                if time.perf_counter() > deadline:
-                    status = LIMIT_REACHED
-                    break
-                status = self._step(ws, ints, CHUNK_EXPANSIONS)
+        status = self._run(ws, ints)
         events = self._events(ws, int(ints[T_EVENTS])) if trace else None
         expanded, visited = int(ints[T_EXPANDED]), int(ints[T_VISITED])
+        extras = {"nodes": self.options.nodes}
         if status != FOUND:
             kind = {NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}[status]
-            return Outcome(kind, expanded=expanded, visited=visited, trace=events, extras={"nodes": self.options.nodes})
-        path = _polyline(ws.parent, goal_index, self.node_width)
-        return Outcome(PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events,
-                       extras={"nodes": self.options.nodes})
+            return Outcome(kind, expanded=expanded, visited=visited, trace=events, extras=extras)
+        path = _polyline(ws.parent, goal_index, self.map.width)
+        return Outcome(PlanStatus.FOUND, path, float(ws.g[goal_index]), expanded, visited, events, extras=extras)
 
     def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
+        m = self.map
         while True:
-            status = theta_star(self.blocked, self.cost, self.moves, self.pinched, self.offsets, self.steps, ints,
-                                self.floats, ws.stamp, ws.g, ws.parent, ws.arrays["heap"], ws.ev_kind, ws.ev_cell,
-                                ws.ev_parent, ws.ev_value, budget)
+            status = theta_star(m.blocked, m.cost, m.moves, m.pinched, m.offsets, m.steps, ints, self.floats,
+                                ws.stamp, ws.g, ws.parent, ws.arrays["heap"], ws.ev_kind, ws.ev_cell, ws.ev_parent,
+                                ws.ev_value, budget)
             if status == HEAP_FULL:
                 heap = ws.arrays["heap"]
                 grown = heap_rows(2 * (heap.shape[0] - 1))
@@ -422,20 +434,6 @@ class ThetaStarKernel(KernelSearch):
                 ws.grow_events()
             else:
                 return status
-
-    def _unpad(self, index: np.ndarray) -> np.ndarray:
-        r = index // self.node_width - 1
-        c = index % self.node_width - 1
-        out = np.column_stack([r, c])
-        out[index < 0] = -1
-        return out
-
-    def _events(self, ws: Workspace, n: int) -> SearchTrace:
-        trace = SearchTrace.from_events(self.shape, ws.ev_kind[:n], self._unpad(ws.ev_cell[:n]),
-                                        self._unpad(ws.ev_parent[:n]), ws.ev_value[:n])
-        if len(ws.ev_kind) > 16 * 4096:
-            ws.drop_events()
-        return trace
 
 
 class LazyThetaStarKernel(ThetaStarKernel):

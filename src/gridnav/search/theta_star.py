@@ -38,7 +38,9 @@ The contract (``docs/contract.md``, "Any-angle paths"):
   cost (admissible for any-angle costs); the ``heuristic`` and ``weight``
   options are ignored;
 * the open list and tie-break are A*'s (lowest f, then h, then first
-  inserted); closed nodes are never reopened.
+  inserted, on keys of :func:`gridnav.tiebreak.any_angle_key_scale`, so the
+  order is the same at any scale of the cell costs and a map whose keys
+  cannot fit is refused); closed nodes are never reopened.
 
 Neither algorithm is optimal: the path is a valid polyline, never shorter
 than the true shortest one, and usually within a fraction of a percent of it.
@@ -59,7 +61,7 @@ from ..neighborhoods import neighbor_offsets
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..tiebreak import priority_key
+from ..tiebreak import any_angle_key_scale, priority_key
 from ._common import TraceRecorder
 
 __all__ = ["ThetaStar", "LazyThetaStar"]
@@ -82,6 +84,7 @@ class ThetaStar:
         self.shape = (rows + 1, cols + 1) if self.corners else (rows, cols)
         # Corners no path may pass through (two blocked cells touching diagonally); centres: none.
         self.pinched = vertex_pinched(grid.blocked) if self.corners else np.zeros(grid.shape, dtype=bool)
+        self.key_scale = any_angle_key_scale(grid, self.nodes)  # the quantum of f and h keys (refuses if too coarse)
 
     def segment(self, a: Cell, b: Cell) -> float | None:
         """The cost of the straight move ``a`` -> ``b``, or None without line of sight."""
@@ -102,7 +105,7 @@ class ThetaStar:
         """Search from ``start`` to ``goal`` (nodes the pipeline has checked: on the map, usable)."""
         grid, lazy = self.grid, self.lazy and grid_is_uniform(self.grid)
         costly = grid.cost is not None
-        h_scale = grid.min_cost
+        h_scale, scale = grid.min_cost, self.key_scale
         goal_r, goal_c = goal
         pinched = self.pinched
         max_expansions = self.max_expansions
@@ -119,7 +122,7 @@ class ThetaStar:
         closed: set[Cell] = set()
         insertion = itertools.count()
         h_start = h_of(start)
-        open_list = [(priority_key(h_start), priority_key(h_start), next(insertion), start)]
+        open_list = [(priority_key(h_start, scale), priority_key(h_start, scale), next(insertion), start)]
         expanded = 0
         if recorder:
             recorder.reach(start, None, 0.0, h_start, h_start)
@@ -134,7 +137,7 @@ class ThetaStar:
             g[node] = new_g
             parent[node] = new_parent
             h = h_of(node)
-            heapq.heappush(open_list, (priority_key(new_g + h), priority_key(h), next(insertion), node))
+            heapq.heappush(open_list, (priority_key(new_g + h, scale), priority_key(h, scale), next(insertion), node))
             if recorder:
                 recorder.reach(node, new_parent, new_g, h, new_g + h, improved=known)
 
