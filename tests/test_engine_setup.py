@@ -45,8 +45,28 @@ print(json.dumps({
 """
 
 
-def run(env: dict[str, str] | None = None) -> dict:
-    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=600,
+ANY_ANGLE = """
+import json, sys
+import numpy as np
+import gridnav
+
+grid = gridnav.Grid(np.zeros((5, 5), dtype=bool))
+planner = gridnav.Planner(grid, algorithm="theta_star")
+kernel = sys.modules["gridnav._kernels.theta_star"]
+loaded = [bool(kernel.theta_star.signatures), bool(kernel._polyline.signatures)]
+first, second = planner.plan((0, 0), (4, 4)), planner.plan((0, 0), (4, 4))
+lazy = gridnav.Planner(grid, algorithm="lazy_theta_star")       # the same compiled function as Theta*
+corners = gridnav.Planner(grid, algorithm="theta_star", nodes="corners")
+print(json.dumps({
+    "loaded_before_any_query": loaded, "setup_s": planner.setup_s, "detail": planner.setup_detail,
+    "first": first.setup_s, "second": second.setup_s,
+    "lazy": [lazy.setup_s, lazy.plan((0, 0), (4, 4)).setup_s], "corners": corners.setup_s,
+}))
+"""
+
+
+def run(env: dict[str, str] | None = None, script: str = SCRIPT) -> dict:
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600,
                           env={**os.environ, **(env or {})})
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
@@ -62,6 +82,16 @@ def test_the_kernel_is_loaded_when_the_planner_is_built_and_reported_once():
     assert facts["dijkstra"] == 0.0  # its kernel function is A*'s, already in memory
     assert facts["bfs_plan"] > 0  # plan() builds a planner: the call that loads BFS's kernel says so
     assert facts["python"][0] > 0 and facts["python"][1] == "importing the python reference engine"
+
+
+def test_any_angle_kernels_load_when_the_planner_is_built_too():
+    """Theta*'s kernel has its own node grid, and still loads with the planner, as every other kernel."""
+    facts = run(script=ANY_ANGLE)
+    assert facts["loaded_before_any_query"] == [True, True]
+    assert facts["setup_s"] > 0 and "numba" in facts["detail"]
+    assert facts["first"] == facts["setup_s"] and facts["second"] == 0.0
+    assert facts["lazy"] == [0.0, 0.0]  # Lazy Theta* runs Theta*'s compiled function, already in memory
+    assert facts["corners"] == 0.0
 
 
 @pytest.mark.slow

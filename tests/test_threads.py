@@ -12,7 +12,7 @@ import pytest
 
 import gridnav
 from gridnav import Grid, Planner
-from oracle import is_legal_walk
+from oracle import check_polyline, is_legal_walk
 
 INTERPRETED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 
@@ -23,6 +23,17 @@ def random_queries(seed: int, shape: tuple[int, int], density: float, count: int
     free = np.argwhere(~blocked)
     pairs = [(tuple(map(int, free[i])), tuple(map(int, free[j]))) for i, j in rng.integers(0, len(free), (count, 2))]
     return blocked, pairs
+
+
+def legal(algorithm: str, blocked: np.ndarray, result: gridnav.PlanResult, start, goal) -> bool:
+    """A walk of legal moves, or for an any-angle algorithm a polyline whose segments keep line of sight."""
+    if gridnav.ALGORITHMS[algorithm].path_kind == "cells":
+        return is_legal_walk(blocked, result.path, start, goal, 8, "never")
+    try:
+        check_polyline(blocked, result.path, start, goal, "never")
+    except AssertionError:
+        return False
+    return True
 
 
 def same(a: gridnav.PlanResult, b: gridnav.PlanResult) -> bool:
@@ -56,7 +67,7 @@ def test_a_planner_shared_by_eight_threads_answers_as_alone(algorithm, time_limi
     mismatches = [i for i, (a, b) in enumerate(zip(shared, lone_planner)) if not same(a, b)]
     assert mismatches == [], f"{len(mismatches)} of {len(pairs)} answers differ, e.g. query {mismatches[:5]}"
     assert all(same(a, b) for a, b in zip(alone, shared))
-    illegal = [i for i, ((s, g), r) in enumerate(zip(pairs, shared)) if r and not is_legal_walk(blocked, r.path, s, g, 8, "never")]
+    illegal = [i for i, ((s, g), r) in enumerate(zip(pairs, shared)) if r and not legal(algorithm, blocked, r, s, g)]
     assert illegal == []
     assert sum(map(bool, shared)) > 200  # the map is mostly connected: most queries are checked paths
     if planner.backend == "numba":
