@@ -167,3 +167,47 @@ def test_distance_fields_follow_the_cost_scale_in_both_engines(scale, queue):
     reached = np.isfinite(best)
     assert np.array_equal(np.isfinite(slow), reached)
     np.testing.assert_allclose(slow[reached], best[reached], rtol=REL)
+
+
+# --- any-angle searches: the same keys, on their own bound ------------------------------------------
+ANY_ANGLE = [(algorithm, nodes) for algorithm in ("theta_star", "lazy_theta_star") for nodes in ("centers", "corners")]
+
+
+@pytest.mark.parametrize("exponent", [-300, -30, 30, 300])
+@pytest.mark.parametrize(("algorithm", "nodes"), ANY_ANGLE)
+def test_any_angle_searches_are_the_same_at_every_cost_scale(exponent, algorithm, nodes):
+    """Costs times 2**k: every g, h and f is the unit-scale one times 2**k exactly, so with keys on the quantum
+    of the smallest cost both engines search exactly as at unit scale (a fixed quantum rounds every key of
+    2**-300 costs to 0, and overflows the compiled engine's int64 keys at 2**300)."""
+    rng = np.random.default_rng(7)
+    blocked = rng.random((30, 30)) < 0.25
+    blocked[0, 0] = blocked[-1, -1] = False
+    unit = np.round(rng.uniform(1, 5, blocked.shape), 1)
+    ends = ((0, 0), (29, 29)) if nodes == "centers" else ((0, 0), (30, 30))
+    base = both(Grid(blocked, unit), *ends, algorithm=algorithm, nodes=nodes)
+    other = both(Grid(blocked, unit * 2.0**exponent), *ends, algorithm=algorithm, nodes=nodes)
+    assert base.found and len(base.path) > 2
+    assert (other.path.tolist(), other.expanded, other.visited) == (base.path.tolist(), base.expanded, base.visited)
+    assert other.cost == base.cost * 2.0**exponent
+
+
+@pytest.mark.parametrize("backend", ["numba", "python"])
+def test_an_any_angle_search_whose_keys_cannot_fit_is_refused_by_both_engines(backend):
+    """A 1 x 10 corridor with costs spread as far as a Grid accepts: through its 22 corners a chain of
+    expansions can reach more than 2**41 times the smallest cost; through its 10 centres it cannot."""
+    cost = np.ones((1, 10))
+    cost[0, 5] = 0.99 * MAX_COST_SPAN / (math.sqrt(2) * 9)
+    grid = Grid(np.zeros((1, 10), dtype=bool), cost)
+    for algorithm in ("theta_star", "lazy_theta_star"):
+        with pytest.raises(gridnav.InvalidRequestError, match=r"exactly below 2.2e\+12 \(2\*\*41\)"):
+            Planner(grid, algorithm=algorithm, nodes="corners", backend=backend)
+        assert Planner(grid, algorithm=algorithm, backend=backend).plan((0, 0), (0, 4)).cost == 4.0
+
+
+@pytest.mark.parametrize(("algorithm", "nodes"), ANY_ANGLE)
+def test_any_angle_max_expansions_beyond_int64_means_no_limit(algorithm, nodes):
+    grid = Grid(np.zeros((5, 5), dtype=bool))
+    for limit in (2**63, 2**64 + 1, 10**30):
+        for backend in ("numba", "python"):
+            assert gridnav.plan(grid, (0, 0), (4, 4), algorithm=algorithm, nodes=nodes, max_expansions=limit,
+                                backend=backend).found
