@@ -127,15 +127,16 @@ def test_a_grid_too_large_for_memory_is_refused_with_the_bytes_it_needs():
     assert isinstance(info.value, MemoryError) and isinstance(info.value, gridnav.InvalidGridError)
 
 
+@pytest.mark.parametrize("algorithm", ["astar", "theta_star", "lazy_theta_star"])
 @pytest.mark.parametrize("backend", ["numba", "python"])
-def test_a_workspace_too_large_for_memory_is_refused_before_planning(monkeypatch, backend):
+def test_a_workspace_too_large_for_memory_is_refused_before_planning(monkeypatch, backend, algorithm):
     grid = Grid(np.zeros((1000, 1000), dtype=bool))
     monkeypatch.setattr(gridnav._memory, "available_bytes", lambda: 5_000_000)
     if backend == "python":  # the reference allocates per query, as it goes
-        assert Planner(grid, backend=backend).plan((0, 0), (0, 5)).found
+        assert Planner(grid, algorithm=algorithm, backend=backend).plan((0, 0), (0, 5)).found
         return
     with pytest.raises(gridnav.MapTooLargeError, match=r"workspace for the 1000x1000 grid .* needs 2[0-9.]+ MB"):
-        Planner(grid, backend=backend)
+        Planner(grid, algorithm=algorithm, backend=backend)
 
 
 @pytest.mark.kernel

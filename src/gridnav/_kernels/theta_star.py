@@ -374,9 +374,9 @@ class ThetaStarKernel(KernelSearch):
 
     def _bytes_per_cell(self) -> int:
         # stamp 4, g 8, parent 4 (8 above INT32_CELLS), moves, pinched and blocked 1 each, costs 8, and the
-        # temporaries of the move maps (at most 8 while they are built).
+        # temporaries of the move maps while they are built (under 2 measured with tracemalloc on 1000x1000).
         per_cell = 4 + 8 + self.index_dtype.itemsize + 3 + (8 if self.grid.cost is not None else 0)
-        return per_cell + 8
+        return per_cell + 3
 
     def _build(self) -> None:
         grid, options = self.grid, self.options
