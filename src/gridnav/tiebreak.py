@@ -10,7 +10,8 @@ map of unit costs. Multiplying by a power of two is exact, so every engine
 computes the same key from the same float.
 
 The keys must fit in 62 bits. :func:`search_key_scale` bounds the largest ``f``
-a search can meet (a path visits each free cell at most once); where 2**-30 of
+a search can meet (a path visits each free cell at most once;
+:func:`any_angle_key_scale` for Theta* and Lazy Theta*); where 2**-30 of
 the smallest cost would not fit, the quantum grows, down to 2**-20 of the
 smallest cost, and beyond that the search is refused
 (:class:`gridnav.InvalidRequestError`): every engine gets the same scale from
