@@ -103,6 +103,26 @@ def test_no_path_ever_crosses_a_blocked_cell(algorithm, backend):
     run()
 
 
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba cannot be imported here")
+@pytest.mark.parametrize("algorithm", ANY_ANGLE)
+def test_the_kernel_is_the_reference_on_hostile_maps(algorithm):
+    """Same path, cost (to the last bit), counts and trace, with costs, corners and every corner rule."""
+    @settings(max_examples=60)
+    @given(hostile_maps())
+    def run(problem):
+        blocked, cost, start, goal, nodes, rule = problem
+        grid = gridnav.Grid(blocked, cost)
+        fast, slow = (gridnav.plan(grid, start, goal, algorithm=algorithm, nodes=nodes, corner_cutting=rule,
+                                   backend=backend, trace=True) for backend in ("numba", "python"))
+        assert (fast.status, fast.path.tolist(), fast.expanded, fast.visited) == (
+            slow.status, slow.path.tolist(), slow.expanded, slow.visited)
+        assert fast.cost == slow.cost or (math.isnan(fast.cost) and math.isnan(slow.cost))
+        assert fast.trace.equals(slow.trace)
+
+    run()
+
+
 def random_problems(n: int, seed: int, nodes: str):
     rng = np.random.default_rng(seed)
     made = 0
@@ -266,6 +286,7 @@ def check_polyline_ok(blocked, a, b, rule) -> bool:
     return True
 
 
+@pytest.mark.kernel
 @pytest.mark.parametrize("nodes", ["centers", "corners"])
 def test_a_planner_answers_many_queries_with_one_workspace(nodes):
     rng = np.random.default_rng(5)
@@ -297,6 +318,7 @@ def test_the_experiments_exact_length_agrees_with_the_independent_oracle(seed, n
     assert found == pytest.approx(expected, rel=1e-12) or (math.isinf(found) and math.isinf(expected))
 
 
+@pytest.mark.kernel
 @pytest.mark.parametrize("nodes", ["centers", "corners"])
 @pytest.mark.parametrize("algorithm", ANY_ANGLE)
 def test_limits_stop_both_engines_at_the_same_place(algorithm, nodes):
@@ -316,13 +338,11 @@ def test_limits_stop_both_engines_at_the_same_place(algorithm, nodes):
 
         whole = gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, backend="numba")
         saved = engine.CHUNK_EXPANSIONS
-        try:  # resume the compiled search many times: a time limit runs it in chunks
-            import gridnav._kernels.theta_star as kernel
-
-            kernel.CHUNK_EXPANSIONS = 3
+        try:  # resume the compiled search many times: a time limit runs it in chunks (the engine's driver)
+            engine.CHUNK_EXPANSIONS = 3
             chunked = gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes, backend="numba",
                                    time_limit_s=1e9)
         finally:
-            kernel.CHUNK_EXPANSIONS = saved
+            engine.CHUNK_EXPANSIONS = saved
         assert (chunked.path.tolist(), chunked.expanded, chunked.cost) == (whole.path.tolist(), whole.expanded, whole.cost)
     assert gridnav.plan(grid, (0, 0), (39, 39), algorithm=algorithm, nodes=nodes).to_dict()["nodes"] == nodes
