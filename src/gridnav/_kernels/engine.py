@@ -295,7 +295,7 @@ def _dispatchers(cls: type) -> list:
     import sys
 
     found = []
-    for name in {cls.__module__, __name__} if cls.engine_kernels else {cls.__module__}:
+    for name in {cls.__module__, __name__} if getattr(cls, "engine_kernels", True) else {cls.__module__}:
         for value in vars(sys.modules[name]).values():
             if (hasattr(value, "stats") and getattr(getattr(value, "py_func", None), "__module__", None) == name
                     and getattr(value, "targetoptions", {}).get("inline") != "always"):

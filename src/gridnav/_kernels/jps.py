@@ -45,9 +45,10 @@ from ._jit import njit, trailing_zeros
 from .engine import _NO_BUDGET, _STATUS, CHUNK_EXPANSIONS, KernelSearch, Workspace
 from .events import NAN, record
 from .heap import heap_rows, pop, push
+from ..tiebreak import search_key_scale
 from .keys import estimate, key
 from .layout import (
-    EV_EXPAND, EV_OPEN, EV_UPDATE, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS, I_EXPANDED, I_GEN,
+    EV_EXPAND, EV_OPEN, EV_UPDATE, F_KEY_SCALE, FOUND, HEAP_FULL, I_COUNTER, I_EVENTS, I_EXPANDED, I_GEN,
     I_GOAL, I_HEURISTIC, I_MAX_EXPANSIONS, I_SIZE, I_START, I_STARTED, I_TRACE, I_VISITED, I_WIDTH, LIMIT_REACHED,
     NO_PATH, PAUSED, TRACE_FULL,
 )
@@ -214,7 +215,7 @@ def _or_goal(t, dr, dc, r, c, goal_r, goal_c):
 
 # ------------------------------------------------------------------------ the search
 @njit(cache=True)
-def jump_point_search(moves, bits, table, ints, stamp, g, parent, heap, found, path,
+def jump_point_search(moves, bits, table, ints, floats, stamp, g, parent, heap, found, path,
                       ev_kind, ev_cell, ev_parent, ev_value, budget):
     """JPS (``table`` of one row: jumps on the bit boards ``bits``) or JPS+ (``bits`` of one word: jumps from ``table``).
 
@@ -232,6 +233,7 @@ def jump_point_search(moves, bits, table, ints, stamp, g, parent, heap, found, p
     goal_r = goal // width
     goal_c = goal - goal_r * width
     hcode = ints[I_HEURISTIC]
+    key_scale = floats[F_KEY_SCALE]  # tiebreak.search_key_scale, as every engine
     max_exp = ints[I_MAX_EXPANSIONS]
     tracing = ints[I_TRACE] != 0
     seen = 2 * ints[I_GEN]
@@ -259,7 +261,7 @@ def jump_point_search(moves, bits, table, ints, stamp, g, parent, heap, found, p
         stamp[start] = seen
         g[start] = 0.0
         parent[start] = -1
-        size = push(heap, no_pos, 0, key(h0), key(h0), counter, start)
+        size = push(heap, no_pos, 0, key(h0, key_scale), key(h0, key_scale), counter, start)
         counter += 1
         visited = 1
         if tracing:
@@ -415,7 +417,7 @@ def jump_point_search(moves, bits, table, ints, stamp, g, parent, heap, found, p
             if sv < seen:
                 visited += 1
                 stamp[v] = seen
-            size = push(heap, no_pos, size, key(f), key(h), counter, v)
+            size = push(heap, no_pos, size, key(f, key_scale), key(h, key_scale), counter, v)
             counter += 1
             if tracing:
                 events = record(ev_kind, ev_cell, ev_parent, ev_value, events,
@@ -505,6 +507,9 @@ class JumpPointKernel(KernelSearch):
         for array in (self.bits, self.table):
             array.setflags(write=False)
 
+    def _configure(self, template: np.ndarray) -> None:
+        self.floats[F_KEY_SCALE] = search_key_scale(self.grid, self.options)  # refuses as the reference does
+
     def _prepare(self, grid: Grid) -> tuple[np.ndarray, np.ndarray]:
         return bit_boards(grid.blocked), NO_TABLE
 
@@ -525,7 +530,7 @@ class JumpPointKernel(KernelSearch):
     def _step(self, ws: Workspace, ints: np.ndarray, budget: int) -> int:
         m = self.map
         while True:
-            status = jump_point_search(m.moves, self.bits, self.table, ints, ws.stamp, ws.g, ws.parent,
+            status = jump_point_search(m.moves, self.bits, self.table, ints, self.floats, ws.stamp, ws.g, ws.parent,
                                        ws.arrays["heap"], ws.arrays["found"], ws.arrays["path"], ws.ev_kind,
                                        ws.ev_cell, ws.ev_parent, ws.ev_value, budget)
             if status == HEAP_FULL:

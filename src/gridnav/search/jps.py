@@ -87,7 +87,7 @@ from ..neighborhoods import OFFSETS
 from ..options import PlanOptions
 from ..pipeline import Outcome
 from ..result import PlanStatus
-from ..tiebreak import priority_key
+from ..tiebreak import priority_key, search_key_scale
 from ._common import TraceRecorder, reconstruct
 
 __all__ = ["JumpPointSearch", "JumpPointSearchPlus", "arrival", "successor_directions", "run_cells", "fill_path", "jump_table"]
@@ -193,6 +193,7 @@ class JumpPointSearch:
         self.grid = grid
         self.free = _FreeMap(grid.blocked)
         self.estimate = HEURISTICS[options.effective_heuristic].function
+        self.key_scale = search_key_scale(grid, options)  # the quantum of f and h keys, as every engine
         self.max_expansions = options.max_expansions
         self.time_limit_s = options.time_limit_s
 
@@ -251,7 +252,8 @@ class JumpPointSearch:
         closed: set[Cell] = set()
         insertion = itertools.count()
         h_start = h_of(*start)
-        open_list = [(priority_key(h_start), priority_key(h_start), next(insertion), start)]
+        scale = self.key_scale
+        open_list = [(priority_key(h_start, scale), priority_key(h_start, scale), next(insertion), start)]
         expanded = 0
         if recorder:
             recorder.reach(start, None, 0.0, h_start, h_start)
@@ -297,7 +299,7 @@ class JumpPointSearch:
                     parent[found] = node
                     h = h_of(*found)
                     f = new_g + h
-                    heapq.heappush(open_list, (priority_key(f), priority_key(h), next(insertion), found))
+                    heapq.heappush(open_list, (priority_key(f, scale), priority_key(h, scale), next(insertion), found))
                     if recorder:
                         recorder.reach(found, node, new_g, h, f, improved=known)
 
