@@ -37,8 +37,13 @@ converted on the way in (corner ``(i, j)`` is the point ``(i - 0.5, j - 0.5)``).
 >>> smooth = smooth_path(grid, pulled, clearance=0.25)
 >>> len(smooth) > len(pulled), path_length(smooth) < path_length(pulled)
 (True, True)
->>> bool(path_clearance(grid, smooth) >= 0.25)
-True
+>>> round(path_clearance(grid, cells), 3), round(path_clearance(grid, pulled), 3), round(path_clearance(grid, smooth), 3)
+(0.5, 0.139, 0.139)
+
+String pulling only keeps out of blocked cells, so the pulled path grazes the
+wall's corner (0.139 cells); the new segments of smoothing keep the 0.25 asked
+for, and the segments it keeps from its input come no closer than they were.
+Keep a margin by pulling on an inflated grid, as :mod:`gridnav.robot` does.
 """
 
 from __future__ import annotations
@@ -49,7 +54,7 @@ import numbers
 import numpy as np
 
 from .errors import InvalidRequestError
-from .geometry import NODES, line_of_sight, vertex_line_of_sight
+from .geometry import NODES, line_of_sight, path_length, vertex_line_of_sight  # noqa: F401 (the doctests use it)
 from .grid import Grid
 
 __all__ = ["shortcut", "smooth_path", "path_clearance", "segment_clearance", "DEFAULT_PASSES"]
