@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai-jps bench-any-angle bench-runner viewer-screenshot
+.PHONY: demo test test-fast venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai bench-any-angle bench-runner viewer-screenshot
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -32,9 +32,10 @@ bench: $(STAMP)
 	cd bench/js && npm ci --silent
 	$(BIN)/python bench/jps.py
 
-# jps and jps_plus on every Moving AI scenario (make test checks every 10th).
-test-movingai-jps: $(STAMP)
-	GRIDNAV_MOVINGAI=all $(BIN)/python -m pytest -q tests/test_jps_movingai.py
+# The compiled A*, Dijkstra, bidirectional A*, JPS and JPS+ on every one of the 22,294 Moving AI
+# scenarios (make test checks every 10th of each file and its longest); about 15 minutes.
+test-movingai: $(STAMP)
+	GRIDNAV_MOVINGAI=all $(BIN)/python -m pytest -q tests/test_numba_movingai.py tests/test_bidirectional.py tests/test_jps_movingai.py -k published
 
 # Replanning on a changing map alone (about 2 minutes); results in bench/results/replan.*.
 bench-replan: $(STAMP)

@@ -44,6 +44,20 @@ def require_shared_data(*parts: str) -> Path:
     return path
 
 
+# The full Moving AI set in the suite: every MOVINGAI_STRIDE-th scenario of each file and its last
+# (longest) one; GRIDNAV_MOVINGAI=all (`make test-movingai`) checks all 22,294.
+MOVINGAI_ALL = os.environ.get("GRIDNAV_MOVINGAI", "") == "all"
+MOVINGAI_STRIDE = 10
+
+
+def movingai_sample(scenarios: list) -> list:
+    """The scenarios of one file that the suite checks (all of them with ``GRIDNAV_MOVINGAI=all``)."""
+    if MOVINGAI_ALL or not scenarios:
+        return list(scenarios)
+    n = len(scenarios)
+    return [scenarios[i] for i in sorted(set(range(0, n, MOVINGAI_STRIDE)) | {n - 1})]
+
+
 def published_tolerance(scenario) -> float:
     """How far a correct length may lie from a Moving AI scenario's published optimum.
 

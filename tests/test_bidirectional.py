@@ -11,7 +11,7 @@ import gridnav
 from gridnav import Planner, load_map, load_scenarios
 from gridnav.backends import numba_available
 
-from conftest import published_tolerance, require_shared_data
+from conftest import MOVINGAI_ALL, MOVINGAI_STRIDE, movingai_sample, published_tolerance, require_shared_data
 from oracle import check_path, distances_from
 from test_numba_movingai import EXPECTED_SCENARIOS, _check_moves
 
@@ -19,20 +19,22 @@ from test_numba_movingai import EXPECTED_SCENARIOS, _check_moves
 @pytest.mark.slow
 @pytest.mark.skipif(not numba_available(), reason="numba is not installed")
 def test_bidirectional_astar_meets_every_published_optimal_length():
-    checked = 0
+    checked = total = 0
     for scen in sorted(require_shared_data("movingai").glob("*.scen")):
         scenarios = load_scenarios(scen)
         grid = load_map(scen.parent / Path(scenarios[0].map_name).name)
         planner = Planner(grid, algorithm="bidirectional_astar", heuristic="octile", neighborhood=8,
                           corner_cutting="never", backend="numba")
-        for s in scenarios:
+        total += len(scenarios)
+        for s in movingai_sample(scenarios):  # every 10th and the longest; all with GRIDNAV_MOVINGAI=all
             result = planner.plan(s.start, s.goal)
             where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
             assert result.found, where
             assert abs(result.length - s.optimal_length) <= published_tolerance(s), (where, result.length, s.optimal_length)
             _check_moves(grid, result.path)
             checked += 1
-    assert checked == EXPECTED_SCENARIOS
+    assert total == EXPECTED_SCENARIOS
+    assert checked == EXPECTED_SCENARIOS if MOVINGAI_ALL else checked >= EXPECTED_SCENARIOS // MOVINGAI_STRIDE
 
 
 @pytest.mark.parametrize("backend", ["python"] + (["numba"] if numba_available() else []))

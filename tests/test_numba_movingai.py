@@ -15,7 +15,7 @@ import pytest
 
 from gridnav import Planner, load_map, load_scenarios
 
-from conftest import TEST_DATA, published_tolerance, require_shared_data
+from conftest import MOVINGAI_ALL, MOVINGAI_STRIDE, TEST_DATA, movingai_sample, published_tolerance, require_shared_data
 
 EXPECTED_SCENARIOS = 22294
 # arena 160 + den312d 320 + maze-32-32-2 333, as their files say (tests/data/movingai/SOURCES.md).
@@ -35,14 +35,14 @@ def _check_moves(grid, path) -> None:
     assert not blocked[frm[:, 0], frm[:, 1] + d[:, 1]].any()
 
 
-def _meet_every_published_length(scenario_files: list[Path], algorithm: str) -> int:
+def _meet_every_published_length(scenario_files: list[Path], algorithm: str, sample=list) -> int:
     checked = 0
     for scen in scenario_files:
         scenarios = load_scenarios(scen)
         grid = load_map(scen.parent / Path(scenarios[0].map_name).name)
         planner = Planner(grid, algorithm=algorithm, heuristic="octile", neighborhood=8,
                           corner_cutting="never", backend="numba")
-        for s in scenarios:
+        for s in sample(scenarios):
             result = planner.plan(s.start, s.goal)
             where = f"{scen.name} line {s.line}: {s.start} -> {s.goal}"
             assert result.found, where
@@ -62,5 +62,8 @@ def test_numba_meets_the_published_lengths_of_the_subset_in_the_tests(algorithm)
 @pytest.mark.slow
 @pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
 def test_numba_meets_every_published_optimal_length(algorithm):
+    """Every 10th scenario of the full set and each file's longest; all 22,294 with GRIDNAV_MOVINGAI=all."""
     files = sorted(require_shared_data("movingai").glob("*.scen"))
-    assert _meet_every_published_length(files, algorithm) == EXPECTED_SCENARIOS
+    assert sum(len(load_scenarios(f)) for f in files) == EXPECTED_SCENARIOS
+    checked = _meet_every_published_length(files, algorithm, movingai_sample)
+    assert checked == EXPECTED_SCENARIOS if MOVINGAI_ALL else checked >= EXPECTED_SCENARIOS // MOVINGAI_STRIDE
