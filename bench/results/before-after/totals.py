@@ -1,14 +1,28 @@
-import sys, time, numpy as np, gridnav
+"""Best of 5 totals over every 20th Moving AI scenario of one map: python totals.py MAP NEIGHBOURS.
+
+Run with each commit's installed gridnav, one after the other, to compare engines on whole query
+sets. The data folder is $GRIDNAV_DATA, else ../shared/data beside the checkout.
+"""
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import gridnav
 from gridnav import Planner
-from gridnav.io import load_map
-name = sys.argv[1]; nb = int(sys.argv[2])
-g = load_map(f"/work/shared/data/movingai/{name}.map")
-sc = gridnav.load_scenarios(f"/work/shared/data/movingai/{name}.map.scen")[::20]
-p = Planner(g, neighborhood=nb, heuristic="manhattan" if nb == 4 else "octile")
-for s in sc[:5]: p.plan(s.start, s.goal)
-best = 1e9
-for rep in range(5):
-    a = time.perf_counter()
-    for s in sc: p.plan(s.start, s.goal)
-    best = min(best, time.perf_counter() - a)
-print(f"{name} {nb}: {len(sc)} queries, best total {best*1e3:.1f} ms")
+
+data = Path(os.environ.get("GRIDNAV_DATA", Path(__file__).resolve().parents[3].parent / "shared" / "data")) / "movingai"
+name, nb = sys.argv[1], int(sys.argv[2])
+grid = gridnav.load_map(data / f"{name}.map")
+scenarios = gridnav.load_scenarios(data / f"{name}.map.scen")[::20]
+planner = Planner(grid, neighborhood=nb, heuristic="manhattan" if nb == 4 else "octile")
+for s in scenarios[:5]:
+    planner.plan(s.start, s.goal)  # warm-up
+best = float("inf")
+for _ in range(5):
+    began = time.perf_counter()
+    for s in scenarios:
+        planner.plan(s.start, s.goal)
+    best = min(best, time.perf_counter() - began)
+print(f"{name} {nb}: {len(scenarios)} queries, best total {best * 1e3:.1f} ms")
