@@ -40,7 +40,10 @@ from ..search.dstar_lite import INF_KEY, KM_LIMIT, RESTART_CELLS, RESTART_FRACTI
 from ..tiebreak import search_key_scale
 from ..trace import SearchTrace
 from ._jit import njit
-from .engine import _LOADED, CHUNK_EXPANSIONS, INITIAL_EVENTS, _cache_misses, _dispatchers, flat_offsets, legal_move_map
+from .engine import (
+    _LOADED, CHUNK_EXPANSIONS, INITIAL_EVENTS, _cache_misses, _dispatchers, drop_events, flat_offsets, legal_move_map,
+    resize_events,
+)
 from .events import record
 from .heap import ROOT, before, heap_rows, pop, push, sift_up
 from .keys import estimate, key
@@ -758,18 +761,10 @@ class DStarLiteKernel:
 
     # ------------------------------------------------------------------ traces
     def _resize_events(self, n: int) -> None:
-        kept = int(self.ints[K_EVENTS])
-        for name in ("ev_kind", "ev_cell", "ev_parent", "ev_value"):
-            old = getattr(self, name)
-            new = np.empty((n,) + old.shape[1:], dtype=old.dtype)
-            new[:kept] = old[:kept]
-            setattr(self, name, new)
+        resize_events(self, n, int(self.ints[K_EVENTS]))
 
     def _drop_events(self) -> None:
-        self.ev_kind = np.empty(0, dtype=np.uint8)
-        self.ev_cell = np.empty(0, dtype=np.int64)
-        self.ev_parent = np.empty(0, dtype=np.int64)
-        self.ev_value = np.empty((0, 3), dtype=np.float64)
+        drop_events(self)
 
     def _events(self) -> SearchTrace:
         n = int(self.ints[K_EVENTS])

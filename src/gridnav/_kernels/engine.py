@@ -264,24 +264,33 @@ class Workspace:
         self._resize_events(2 * len(self.ev_kind))
 
     def _resize_events(self, n: int) -> None:
-        kept = len(self.ev_kind)
-        for name in ("ev_kind", "ev_cell", "ev_parent", "ev_value"):
-            old = getattr(self, name)
-            new = np.empty((n,) + old.shape[1:], dtype=old.dtype)
-            new[:kept] = old[:kept]
-            setattr(self, name, new)
+        resize_events(self, n, len(self.ev_kind))
 
     def drop_events(self) -> None:
         """Free the trace buffers (a large traced query should not keep them for later ones)."""
-        self.ev_kind = np.empty(0, dtype=np.uint8)
-        self.ev_cell = np.empty(0, dtype=np.int64)
-        self.ev_parent = np.empty(0, dtype=np.int64)
-        self.ev_value = np.empty((0, 3), dtype=np.float64)
+        drop_events(self)
 
     @property
     def nbytes(self) -> int:
         arrays = [self.stamp, self.g, self.parent, *self.arrays.values()]
         return int(sum(a.nbytes for a in arrays))
+
+
+def resize_events(holder, n: int, kept: int) -> None:
+    """Give ``holder``'s trace buffers (``ev_kind``, ``ev_cell``, ``ev_parent``, ``ev_value``) ``n`` rows, keeping ``kept``."""
+    for name in ("ev_kind", "ev_cell", "ev_parent", "ev_value"):
+        old = getattr(holder, name)
+        new = np.empty((n,) + old.shape[1:], dtype=old.dtype)
+        new[:kept] = old[:kept]
+        setattr(holder, name, new)
+
+
+def drop_events(holder) -> None:
+    """Empty trace buffers on ``holder`` (the kinds and shapes every kernel records into)."""
+    holder.ev_kind = np.empty(0, dtype=np.uint8)
+    holder.ev_cell = np.empty(0, dtype=np.int64)
+    holder.ev_parent = np.empty(0, dtype=np.int64)
+    holder.ev_value = np.empty((0, 3), dtype=np.float64)
 
 
 def _dispatchers(cls: type) -> list:
