@@ -145,8 +145,10 @@ def test_int64_cell_indices_give_the_same_answers(monkeypatch, algorithm):
     """Maps of more than 2**31 - 1 padded cells keep parents, queues and heap positions as int64
     (int32 used to wrap: FOUND with a one-cell path). Forced here on small maps."""
     spec = gridnav.ALGORITHMS[algorithm]
-    if spec.kernel is None or spec.stateful:
-        pytest.skip(f"{algorithm} has no compiled kernel behind Planner")
+    if spec.kernel is None:
+        pytest.skip(f"{algorithm} has no compiled kernel")
+    if spec.stateful:
+        pytest.skip(f"{algorithm}'s kernel keeps its own arrays, not a KernelSearch workspace whose index type this forces")
     monkeypatch.setattr(numba_engine, "INT32_CELLS", 0)
     rng = np.random.default_rng(11)
     for trial in range(12):
