@@ -483,3 +483,25 @@ def test_keys_follow_the_cost_scale_in_both_engines(scale):
         blocked[cells[:, 0], cells[:, 1]] = True
         for p in planners:
             p.update(cells, blocked=True)
+
+
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_heap_positions_are_int64_on_maps_beyond_int32_cells(monkeypatch):
+    """Above 2**31 - 1 padded cells the kernel's heap positions are int64 (forced here on a small
+    map); the answers stay the reference's, before and after a change."""
+    from gridnav._kernels import engine
+
+    monkeypatch.setattr(engine, "INT32_CELLS", 0)
+    rng = np.random.default_rng(5)
+    blocked = rng.random((20, 30)) < 0.25
+    blocked[0, 0] = blocked[19, 29] = False
+    fast = ReplanningPlanner(gridnav.Grid(blocked), goal=(19, 29), backend="numba")
+    slow = ReplanningPlanner(gridnav.Grid(blocked), goal=(19, 29), backend="python")
+    assert fast._impl.pos.dtype == np.int64
+    for step in range(3):
+        a, b = fast.plan((0, 0)), slow.plan((0, 0))
+        assert (a.status, a.path.tolist(), a.cost, a.expanded) == (b.status, b.path.tolist(), b.cost, b.expanded)
+        cells = np.argwhere(~blocked)[rng.integers(0, (~blocked).sum(), 6)]
+        cells = cells[[tuple(c) not in ((0, 0), (19, 29)) for c in cells]]
+        fast.update(cells, True)
+        slow.update(cells, True)

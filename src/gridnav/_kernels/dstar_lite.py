@@ -40,6 +40,7 @@ from ..search.dstar_lite import INF_KEY, KM_LIMIT, RESTART_CELLS, RESTART_FRACTI
 from ..tiebreak import search_key_scale
 from ..trace import SearchTrace
 from ._jit import njit
+from . import engine
 from .engine import (
     _LOADED, CHUNK_EXPANSIONS, INITIAL_EVENTS, _cache_misses, _dispatchers, drop_events, flat_offsets, legal_move_map,
     resize_events,
@@ -546,7 +547,8 @@ class DStarLiteKernel:
         self.floats = np.zeros(N_F, dtype=np.float64)
         self.g = np.full(cells, INF)
         self.rhs = np.full(cells, INF)
-        self.pos = np.zeros(cells, dtype=np.int32)
+        # Heap rows of open cells: int32 up to 2**31 - 1 padded cells, as the engine's indices, else int64.
+        self.pos = np.zeros(cells, dtype=np.int32 if cells <= engine.INT32_CELLS else np.int64)
         self.mark = np.zeros(cells, dtype=np.uint8)  # scratch of near_cells, all zero between calls
         self.heap = heap_rows(INITIAL_HEAP_ROWS)
         self._drop_events()
