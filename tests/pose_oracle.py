@@ -69,8 +69,12 @@ def between(a, b, t: float):
     return (cx + c * rx - s * ry, cy + s * rx + c * ry, a[2] + phi)
 
 
-def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None) -> float:
-    """Assert every rule of a pose path; return its length in metres (the sum of its steps' arcs)."""
+def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None, walls=None) -> float:
+    """Assert every rule of a pose path; return its length in metres (the sum of its steps' arcs).
+
+    ``walls``: the map's :func:`blocked_squares`, prepared, when the caller checks many paths on one map
+    (built here otherwise).
+    """
     poses = np.asarray(poses, dtype=np.float64)
     directions = np.asarray(directions)
     res = grid.resolution
@@ -85,8 +89,9 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
         assert abs(wrap(poses[-1][2] - goal[2])) <= tolerance[1] + 1e-12
     if not vehicle.reverses:
         assert (directions == 1).all()
-    walls = blocked_squares(grid.blocked, res, origin)
-    shapely.prepare(walls)
+    if walls is None:
+        walls = blocked_squares(grid.blocked, res, origin)
+        shapely.prepare(walls)
     length = 0.0
     R = vehicle.min_turning_radius
     for i, pose in enumerate(poses):
