@@ -307,3 +307,69 @@ def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_
     result = gridnav.plan(grid, start, goal, algorithm="hybrid_astar", vehicle=vehicle)
     assert result.found and result.path.tolist() == [list(start), list(goal)]
     check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal)
+
+
+# ---------------------------------------------------------------- a shipped ROS map, and a dead end for Dubins
+BOX_CAR = gridnav.Vehicle(footprint=[(-0.25, -0.15), (0.25, -0.15), (0.25, 0.15), (-0.25, 0.15)],
+                          min_turning_radius=0.5, motion="reeds_shepp")  # the benchmark's robot, base_link at the centre
+
+
+def free_pose_pairs(grid, vehicle, count, seed, near, far):
+    """``count`` seeded pose pairs ``near``-``far`` m apart, each pose free by the validator's own geometry."""
+    rng = np.random.default_rng(seed)
+    walls = blocked_squares(grid.blocked, grid.resolution, grid.origin)
+    cells = np.argwhere(~grid.blocked)
+    ox, oy = grid.origin
+
+    def pose():
+        r, c = cells[rng.integers(len(cells))]
+        return (float(ox + (c + rng.random()) * grid.resolution),
+                float(oy + (grid.rows - 1 - r + rng.random()) * grid.resolution), float(rng.uniform(-math.pi, math.pi)))
+
+    pairs = []
+    while len(pairs) < count:
+        a, b = pose(), pose()
+        if near <= math.dist(a[:2], b[:2]) <= far and all(
+                walls.distance(body(vehicle, p)) > 1e-6 * grid.resolution for p in (a, b)):
+            pairs.append((a, b))
+    return pairs
+
+
+@pytest.mark.slow
+def test_the_nav2_depot_map_every_path_passes_the_validator():
+    from conftest import ros_map
+
+    grid = gridnav.load_map(ros_map("nav2_depot/depot.yaml"))
+    found = 0
+    for start, goal in free_pose_pairs(grid, BOX_CAR, 10, seed=11, near=1.0, far=4.0):
+        result = plan_checked(grid, start, goal, vehicle=BOX_CAR)
+        found += bool(result)
+    assert found >= 7, found  # most of these short queries are solved within LIMIT expansions: the check is not vacuous
+
+
+def blind_corridor():
+    """A corridor 0.4 m wide (y 0.95-1.35 m) from x = 1.0 m to its closed end at x = 2.9 m, open space to its left."""
+    blocked = np.zeros((40, 60), dtype=bool)
+    blocked[12, 20:60] = True
+    blocked[21, 20:60] = True
+    blocked[12:22, 58:60] = True
+    return gridnav.Grid(blocked, resolution=RES)
+
+
+def test_a_dubins_car_cannot_park_nose_out_in_a_dead_end_and_reeds_shepp_backs_in():
+    """The goal lies deep in the dead end with its back to the closed end's wall, facing the way out. A car that
+    only drives forward enters nose first and cannot turn in 0.4 m: a clear status, never a path through a wall.
+    Reeds-Shepp reverses in."""
+    grid = blind_corridor()
+    start, goal = (0.4, 1.15, 0.0), (2.5, 1.15, math.pi)
+    assert free(grid, CAR, start) and free(grid, CAR, goal)
+    # Driving forward into the goal at heading pi, the car comes from the closed end: it must have turned from
+    # heading 0 (the way in) to pi inside the corridor. A curve of curvature at most 1 / R that turns by pi spans
+    # 2 R = 0.6 m across its initial heading, and in the corridor the reference point keeps to a band at most 0.2 m
+    # wide (the body is at least 0.2 m across in every direction).
+    result = plan_checked(grid, start, goal, vehicle=DUBINS_CAR)
+    assert result.status in (PlanStatus.NO_PATH, PlanStatus.LIMIT_REACHED), result.status
+    assert result.path_nodes == 0 and result.expanded >= 1 and result.visited >= 1
+    backed = plan_checked(grid, start, goal, vehicle=CAR)
+    assert backed.status is PlanStatus.FOUND
+    assert np.asarray(backed.extras["directions"])[-1] == -1  # it arrives in reverse
