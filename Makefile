@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test test-fast test-without-data venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai bench-any-angle bench-runner viewer-screenshot
+.PHONY: demo test test-fast test-without-data venv clean bench bench-replan mutate fuzz soak bench-threads test-movingai bench-any-angle bench-runner viewer-screenshot bench-hybrid
 
 # Rebuild the environment whenever the project's own dependency list changes.
 $(STAMP): pyproject.toml
@@ -89,3 +89,9 @@ clean:
 # Any-angle paths against the exact optimum (run by hand, results in bench/results/).
 bench-any-angle: $(STAMP)
 	$(BIN)/python bench/any_angle.py
+
+# Hybrid A* against pathplanning's C++ hybrid_astar on the ROS and Moving AI maps, every path checked by
+# tests/pose_oracle.py (run by hand; results in bench/results/hybrid_astar.*). HYBRID_ARGS="--backend python".
+bench-hybrid: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[bench]'
+	$(BIN)/python bench/hybrid_astar.py $(HYBRID_ARGS)
