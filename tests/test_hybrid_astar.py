@@ -373,3 +373,22 @@ def test_a_dubins_car_cannot_park_nose_out_in_a_dead_end_and_reeds_shepp_backs_i
     backed = plan_checked(grid, start, goal, vehicle=CAR)
     assert backed.status is PlanStatus.FOUND
     assert np.asarray(backed.extras["directions"])[-1] == -1  # it arrives in reverse
+
+
+@pytest.mark.xfail(strict=True, reason="a pose within d / 2 of a wall (2.5 cm for a one-cell straight step) has no "
+                   "free primitive, so the search says NO_PATH where the straight along the wall is a path")
+def test_driving_straight_along_a_wall_one_centimetre_away_is_found():
+    """The car 1 cm from a wall (y >= 1 m blocked), the goal 2.5 m straight ahead: the straight keeps the 1 cm all
+    along (the validator passes it sampled every centimetre, and at that spacing the contract's step rule grows each
+    end by 5 mm only). The search cuts its primitives into one-cell steps, each grown by 2.5 cm, finds no successor
+    of the start and answers NO_PATH after one expansion (found with bench/hybrid_astar.py: a start 1.5 cm from a
+    wall on AR0011SR that pathplanning solved)."""
+    blocked = np.zeros((40, 80), dtype=bool)
+    blocked[:20] = True
+    grid = gridnav.Grid(blocked, resolution=RES)
+    y = 1.0 - 0.15 - 0.01
+    start, goal = (0.5, y, 0.0), (3.0, y, 0.0)
+    straight = np.array([(0.5 + 0.01 * i, y, 0.0) for i in range(251)])
+    check_pose_path(grid, BOX_CAR, straight, np.ones(251, dtype=np.int8), start, goal)
+    result = plan_checked(grid, start, goal, vehicle=BOX_CAR)
+    assert result.status is PlanStatus.FOUND, (result.status, result.expanded)
