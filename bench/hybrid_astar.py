@@ -467,7 +467,8 @@ def markdown(meta: dict, records: list[dict]) -> str:
         f"{meta['seed']}), positions {meta['min_distance']}-{meta['max_distance']} m apart, both poses free by "
         "gridnav's checker and the shapely validator. Limits per query: "
         f"{meta['max_expansions']} expansions, {meta['time_limit']} s. Times: wall time of one query (the fastest "
-        f"of {meta['repeats']} for queries under 2 ms), the planners taking turns. Length: along the path, over the "
+        f"of {meta['repeats']} for queries under 2 ms), the planners taking turns; median and p95 over the queries the "
+        "planner returned a path for, expansions likewise (pathplanning's: its `iters`). Length: along the path, over the "
         "obstacle-free Reeds-Shepp / Dubins optimum. `valid`: paths passing tests/pose_oracle.py's validator.",
         "",
     ]
@@ -562,11 +563,20 @@ def parse(argv=None):
     parser.add_argument("--data", type=Path, default=default_data())
     parser.add_argument("--out", type=Path, default=HERE / "results")
     parser.add_argument("--name", default="hybrid_astar", help="results NAME.json and NAME.md")
+    parser.add_argument("--from-json", type=Path, default=None,
+                        help="only write NAME.md again from a results JSON of this script (no planning)")
     return parser.parse_args(argv)
 
 
 def main(argv=None) -> None:
     args = parse(argv)
+    if args.from_json is not None:
+        saved = json.loads(args.from_json.read_text())
+        text = markdown(saved["machine"], saved["records"])
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / f"{args.name}.md").write_text(text)
+        print(text)
+        return
     meta = machine()
     meta["command"] = " ".join([".venv/bin/python", "bench/hybrid_astar.py", *(sys.argv[1:] if argv is None else argv)])
     for pkg in ("shapely", "pathplanning"):
