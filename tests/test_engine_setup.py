@@ -2,8 +2,11 @@
 
 Each check runs in a fresh interpreter, where nothing is loaded yet. No check
 reads a clock: what is tested is *when* the kernel is loaded (its compiled
-signature exists before the first query) and *where* the one-time cost is
-reported (``Planner.setup_s``, the first result's ``setup_s``, nothing later).
+signature exists before the first query), *where* the one-time cost is
+reported (``Planner.setup_s``, the first result's ``setup_s``, nothing later),
+and that the first workspace's memory pages are mapped when the planner is
+built (the system's page table says so), so the first query does not stop for
+page faults.
 """
 
 from __future__ import annotations
@@ -73,6 +76,35 @@ print(json.dumps({
 """
 
 
+# Which pages of each kernel planner's first workspace the system has mapped before any query, read from
+# /proc/self/pagemap (one 64-bit entry per page of the process; bit 63: present in memory, bit 62: swapped out).
+PAGES = """
+import json, mmap, os
+import numpy as np
+import gridnav
+from gridnav._kernels.layout import N_W_HEADER, N_X_HEADER
+
+def mapped(array, skip):  # of the pages holding array's bytes after its first `skip`: how many, how many mapped
+    first = (array.ctypes.data + skip) // mmap.PAGESIZE
+    last = (array.ctypes.data + array.nbytes - 1) // mmap.PAGESIZE
+    with open("/proc/self/pagemap", "rb") as f:
+        f.seek(8 * first)
+        entries = np.frombuffer(f.read(8 * (last - first + 1)), dtype=np.uint64)
+    return [len(entries), int(((entries >> np.uint64(62)) != 0).sum())]
+
+grid = gridnav.Grid(np.zeros((300, 300), dtype=bool))  # a cell buffer of megabytes: np.zeros maps it lazily
+facts = {}
+for name, spec in gridnav.ALGORITHMS.items():
+    if spec.kernel is None or spec.stateful or "cells" not in spec.spaces:
+        continue
+    planner = gridnav.Planner(grid, algorithm=name, backend="numba")
+    ws = planner._impl.workspace
+    facts[name] = {"cells": mapped(ws.buffer, 8 * N_W_HEADER), "extra": mapped(ws.extra, 8 * N_X_HEADER)}
+    assert planner.plan((0, 0), (299, 299)).found
+print(json.dumps(facts))
+"""
+
+
 def run(env: dict[str, str] | None = None, script: str = SCRIPT) -> dict:
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600,
                           env={**os.environ, **(env or {})})
@@ -103,6 +135,19 @@ def test_any_angle_kernels_load_when_the_planner_is_built_too():
     assert facts["first"] == facts["setup_s"] and facts["second"] == 0.0
     assert facts["lazy"] == [0.0, 0.0]  # Lazy Theta* runs Theta*'s compiled function, already in memory
     assert facts["corners"] == 0.0
+
+
+@pytest.mark.skipif(not os.access("/proc/self/pagemap", os.R_OK), reason="no /proc/self/pagemap (Linux) to read")
+def test_the_first_workspace_is_mapped_when_the_planner_is_built():
+    """np.zeros leaves a large buffer's pages unmapped until they are first written; the first query would pay a
+    page fault for every page it touches (most of its time on a small search). The planner maps them when built."""
+    facts = run(script=PAGES)
+    assert "astar" in facts and "theta_star" in facts
+    for name, buffers in facts.items():
+        pages, mapped = buffers["cells"]
+        assert pages > 100 and mapped == pages, (name, buffers)
+        pages, mapped = buffers["extra"]
+        assert mapped == pages, (name, buffers)
 
 
 @pytest.mark.slow

@@ -54,6 +54,7 @@ load is ``setup_s``.
 from __future__ import annotations
 
 import math
+import mmap
 import threading
 import time
 from collections.abc import Callable
@@ -100,6 +101,8 @@ INT32_ROWS = 2**31 - 1
 NO_BUDGET = 2**62
 # Bytes every array of a buffer is aligned to (heap rows of 32 bytes: two siblings share a cache line).
 LINE = 64
+# Bytes of a memory page: Workspace.map_pages writes one byte in each.
+PAGE = mmap.PAGESIZE
 
 _STATUS = {FOUND: PlanStatus.FOUND, NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}
 _FOUND = PlanStatus.FOUND
@@ -297,7 +300,7 @@ class Workspace:
             n = self.cells * r.itemsize(size)
             spans.append((r, at, at + -(-n // size)))
             at += _round_up(n) // size
-        buffer = np.zeros(at, dtype=dtype)  # zero pages are mapped lazily: untouched cells cost nothing
+        buffer = np.zeros(at, dtype=dtype)  # its pages are mapped when first written (see map_pages)
         state = buffer[:8 * N_W_HEADER // size].view(np.int64)
         if old is not None:
             state[:] = old.view(np.int64)[:N_W_HEADER]
@@ -404,6 +407,20 @@ class Workspace:
         """Bytes held: the cell buffer and the extra buffer (with its alignment slack)."""
         return int(self.buffer.nbytes + self.extra.base.nbytes)
 
+    def map_pages(self) -> None:
+        """Have the system map every page of a fresh workspace now, by writing a zero into each.
+
+        ``np.zeros`` leaves a large buffer's pages unmapped until they are first
+        written, and each first write stops the kernel for a page fault (a few
+        microseconds each: two thirds of the first query's time on a 384x384
+        map, which took ten times its later queries). A planner maps its first workspace
+        while it is built, so a query's ``time_s`` is its search. Only on a fresh
+        workspace (all zeros beyond its headers); a buffer that grows later is
+        mapped by the query that grows it.
+        """
+        self.buffer.view(np.uint8)[8 * N_W_HEADER::PAGE] = 0
+        self.extra.view(np.uint8)[8 * N_X_HEADER::PAGE] = 0
+
 
 class _WorkspacePool:
     """Every workspace a search has made, and the idle ones (the mixin of both drivers)."""
@@ -413,6 +430,7 @@ class _WorkspacePool:
         self._workspaces: list = []  # every workspace made: the most queries that ran at once
         self._idle: list = []
         self.workspace = self._new_workspace_kept()  # the first, made up front
+        self.workspace.map_pages()  # while the planner is built: the first query does not pay the page faults
         self._idle.append(self.workspace)
 
     def _new_workspace_kept(self):
