@@ -109,9 +109,11 @@ def test_the_opened_map_and_presets_are_served(client):
     assert record["preset"] == {"heuristic": "euclidean"}
 
 
-def test_no_map_opened_is_a_404_with_a_reason():
+def test_no_map_opened_is_no_content_not_an_error():
+    """The page starts on an empty map of its own; a 404 would be logged as a failed request."""
     with TestClient(create_app()) as c:
-        assert "no map was opened" in error_of(c.get("/api/map"), 404)
+        answer = c.get("/api/map")
+        assert answer.status_code == 204 and answer.content == b""
 
 
 def test_the_page_and_its_modules_are_served_from_the_package(client):
@@ -369,7 +371,7 @@ def test_view_serves_on_a_free_local_port_and_warns_on_other_hosts(tmp_path):
             assert line.startswith(f"gridnav viewer on http://{host}:"), line
             url = line.split()[3]
             assert status(url + "api/options") == 200
-            assert status(url + "api/map") == 404
+            assert status(url + "api/map") == 204  # no map was opened
         finally:
             proc.terminate()
             _, err = proc.communicate(timeout=30)

@@ -61,6 +61,7 @@ def browser():
     options.binary_location = CHROMIUM
     for arg in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1400,900"):
         options.add_argument(arg)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})  # the console, for errors the page logs
     driver = webdriver.Chrome(service=Service(DRIVER), options=options)
     yield driver
     driver.quit()
@@ -278,6 +279,22 @@ def test_a_ros_map_in_metres_with_the_robot_radius_shown(browser):
         library = yaml.safe_load(route.to_text(".yaml"))
         assert saved["poses"] == library["poses"] and saved["status"] == library["status"]
         assert saved["length_m"] == pytest.approx(library["length_m"], rel=1e-12)  # length x resolution, or summed in m
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=30)
+
+
+def test_started_without_a_map_the_page_says_so_and_logs_no_error(browser):
+    proc = subprocess.Popen([sys.executable, "-m", "gridnav.cli", "view", "--no-browser", "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        browser.get_log("browser")  # what earlier tests left
+        browser.get(proc.stdout.readline().split()[3])
+        wait_for(browser, "return document.body.dataset.ready === '1'")
+        assert browser.find_element(By.ID, "message").text.startswith("no map was opened: draw walls")
+        assert browser.find_element(By.ID, "map-name").text == "untitled: 64 x 64"
+        errors = [entry for entry in browser.get_log("browser") if entry["level"] in ("SEVERE", "WARNING")]
+        assert errors == []  # a 404 for /api/map was logged as "Failed to load resource" here
     finally:
         proc.terminate()
         proc.communicate(timeout=30)

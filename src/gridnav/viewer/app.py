@@ -5,7 +5,8 @@ Routes (all answers to bad requests are a 4xx with ``{"error": "one line"}``):
 ``GET /``                 the page;
 ``GET /static/...``       its JavaScript modules and style sheet (from the package only);
 ``GET /api/options``      what the registry and :data:`gridnav.options.OPTIONS` declare;
-``GET /api/map``          the map opened from the command line (404 when none);
+``GET /api/map``          the map opened from the command line; 204 (no content) when none was
+                          (the page then starts on an empty map and says so);
 ``POST /api/map?name=F``  a map file uploaded as the raw body; ``F`` gives only its format (its
                           suffix): the bytes are parsed from a temporary file, no path from the
                           page is ever opened;
@@ -322,8 +323,8 @@ def create_app(grid: Grid | None = None, *, name: str | None = None, start: tupl
 
     async def api_map(request: Request) -> Response:
         if request.method == "GET":
-            if initial is None:
-                raise RequestError(404, "no map was opened; upload one or draw on the empty map")
+            if initial is None:  # not an error: the page starts on an empty map of its own
+                return Response(status_code=204)
             return JSONResponse(initial)
         upload_name = request.query_params.get("name", "")
         data = await read_body(request, limits.max_upload_bytes)

@@ -260,6 +260,9 @@ function roundHalfEven(v, d) {
 
 function endsOf() { return { start: viewer.start, goal: viewer.goal }; }
 
+// What the page says when the viewer was started without a map.
+const NO_MAP = "no map was opened: draw walls on this empty map and press Run, or open a map file";
+
 function emptyMap(rows, cols) {
   return { rows, cols, blocked: new Uint8Array(rows * cols), cost: null, resolution: null, origin: null,
            name: "untitled", start: [Math.floor(rows / 2), Math.floor(cols / 4)],
@@ -621,9 +624,10 @@ function attachSaving() {
 }
 
 // --------------------------------------------------------------------- start
+// The map opened from the command line, or null when none was (the server answers 204, no content).
 async function loadServerMap() {
   const response = await fetch("api/map");
-  if (response.status === 404) return emptyMap(64, 64);
+  if (response.status === 204) return null;
   if (!response.ok) throw new Error((await response.json()).error);
   return decodeMap(await response.json());
 }
@@ -706,11 +710,13 @@ async function main() {
   } else {
     try {
       viewer.described = await (await fetch("api/options")).json();
-      const map = await loadServerMap();
+      const served = await loadServerMap();
+      const map = served ?? emptyMap(64, 64);
       buildConfig($("#config-a"), viewer.described, map.preset);
       buildConfig($("#config-b"), viewer.described, {});
       setMap(map);
       if (map.robotRadius !== null && map.resolution) $("#robot-radius").value = String(map.robotRadius);
+      if (!served) say(NO_MAP, true);
     } catch (err) {
       say(`could not reach the gridnav server: ${err.message}`);
       return;
