@@ -68,10 +68,26 @@ def test_metres_on_a_moving_ai_map_say_what_is_missing(capsys):
     assert "unknown" not in err  # the old message blamed an option never given
 
 
-def test_unknown_on_a_map_without_unknown_cells_changes_nothing(capsys):
-    plain = run_cli(["info", "example:arena.map", "--json"], capsys)
-    free = run_cli(["info", "example:arena.map", "--unknown", "free", "--json"], capsys)
-    assert plain[0] == free[0] == 0 and json.loads(plain[1]) == json.loads(free[1])
+@pytest.mark.parametrize("command", [
+    ["info", "MAP", "--unknown", "free"],
+    ["info", "MAP", "--unknown", "blocked", "--json"],
+    ["plan", "MAP", "--start", "0,0", "--goal", "1,1", "--unknown", "free"],
+    ["field", "MAP", "--source", "0,0", "--out", "field.npy", "--unknown", "free"],
+])
+@pytest.mark.parametrize("text", ["..#\n...\n", "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n"])
+def test_unknown_on_a_map_that_has_no_unknown_cells_is_refused(tmp_path, capsys, monkeypatch, command, text):
+    """An ASCII grid or a Moving AI map has no unknown cells: --unknown could change nothing, so it is refused."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.txt").write_text(text)
+    code, out, err = run_cli([("a.txt" if part == "MAP" else part) for part in command], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert "(--unknown)" in err and "has none (every cell is free or blocked); leave it out" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]  # nothing written
+
+
+def test_unknown_where_no_map_is_read_is_refused(capsys):
+    code, out, err = run_cli(["info", "--engine", "--unknown", "free"], capsys)
+    assert code == 2 and out == "" and "--engine reads none" in err
 
 
 def test_resolution_and_origin_give_any_map_metres(tmp_path, capsys):

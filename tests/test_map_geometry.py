@@ -44,8 +44,13 @@ def test_origin_needs_a_resolution_and_bad_values_name_themselves():
         load_map(ARENA, resolution=-1.0)
 
 
-def test_unknown_is_accepted_by_every_format_and_threshold_only_by_images(tmp_path):
-    assert np.array_equal(load_map(ARENA, unknown="free").blocked, load_map(ARENA).blocked)
+def test_unknown_only_where_a_format_has_unknown_cells_and_threshold_only_by_images(tmp_path):
+    ascii_map = tmp_path / "a.txt"
+    ascii_map.write_text("..#\n...\n")
+    for path in (ARENA, ascii_map):
+        for policy in ("free", "blocked"):
+            with pytest.raises(gridnav.MapFormatError, match=rf"unknown='{policy}' \(--unknown\) .* has none"):
+                load_map(path, unknown=policy)
     with pytest.raises(gridnav.UnknownOptionError, match="unknown unknown policy 'maybe'"):
         load_map(ARENA, unknown="maybe")
     with pytest.raises(gridnav.MapFormatError, match="threshold applies only to images"):

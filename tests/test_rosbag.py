@@ -583,6 +583,8 @@ def test_cli_plans_from_a_bag_and_writes_mcap(ros_dir, tmp_path, capsys):
     lines = [" ".join(line.split()) for line in stdout.splitlines()]
     assert code == 0 and lines[1:] == ["topic /chatter std_msgs/msg/String 1 message",
                                        "topic /map nav_msgs/msg/OccupancyGrid 1 message 384x384 cells 0.05 m/cell origin -10,-10"]
+    code, stdout, err = run_cli(["info", bag, "--unknown", "free"], capsys)  # a list of topics reads no map
+    assert code == 2 and stdout == "" and "give --topic T to read that map with it" in err
     code, stdout, _ = run_cli(["info", bag, "--topic", "/map", "--json"], capsys)
     facts = json.loads(stdout)
     reference = gridnav.load_map(ros_dir / "turtlebot3_world" / "map.yaml")

@@ -221,7 +221,8 @@ def map_options(command: Any) -> Any:
     """The options that say how a map file is read: ``--unknown``, ``--resolution``, ``--origin``."""
     for decorator in reversed((
         click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
-                     help="How unknown cells of a ROS map or image plan [default: blocked]."),
+                     help="How unknown cells of a ROS map, image or bag plan [default: blocked]; a Moving AI map "
+                          "or an ASCII grid has none and refuses it."),
         click.option("--resolution", type=Number(min=0, min_open=True), default=None,
                      help="Metres per cell, for a map that has none (Moving AI, ASCII, plain image)."),
         click.option("--origin", type=POINT, default=None,

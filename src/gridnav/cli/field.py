@@ -35,7 +35,8 @@ OUT_SUFFIXES = (".npy", ".png")
 @click.option(OPTIONS["backend"].flag, "backend", type=ValueChoice(OPTIONS["backend"].choices),
               default=OPTIONS["backend"].default, show_default=True, help=OPTIONS["backend"].help)
 @click.option("--unknown", type=click.Choice(["blocked", "free"]), default=None,
-              help="How unknown cells of a ROS map or image count [default: blocked].")
+              help="How unknown cells of a ROS map or image count [default: blocked]; a Moving AI map or an "
+                   "ASCII grid has none and refuses it.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as one JSON object.")
 def field_command(map_path: Path, sources, out: Path, direction, max_cost, neighborhood, corner_cutting, backend,
                   unknown, as_json) -> int:

@@ -42,6 +42,8 @@ def info_command(map_path: Path | None, as_json: bool, unknown: str | None, reso
             raise click.UsageError("--engine describes the engines, not a map; give either MAP or --engine")
         if plot is not None or bag_options:
             raise click.UsageError("--plot, --topic and --message describe a ROS bag, not the engines")
+        if unknown is not None or resolution is not None or origin is not None:
+            raise click.UsageError("--unknown, --resolution and --origin say how a map is read; --engine reads none")
         facts = _engine_facts()
     elif map_path is None:
         raise click.UsageError("Missing argument 'MAP' (or --engine)")
@@ -57,6 +59,9 @@ def info_command(map_path: Path | None, as_json: bool, unknown: str | None, reso
             if resolution is not None or origin is not None:
                 raise click.UsageError("a bag's maps set their own resolution and origin; do not give --resolution "
                                        "or --origin for it")
+            if unknown is not None:
+                raise click.UsageError("--unknown says how one map's unknown cells plan, and a bag's topic list shows "
+                                       "no map; give --topic T to read that map with it")
             facts = _bag_facts(map_path)
         else:
             grid = load_grid(map_path, unknown, resolution, origin, **bag_options)

@@ -41,8 +41,8 @@ def load_map(path: str | Path, **options: Any) -> Grid:
     Every format takes ``resolution`` (metres per cell) and ``origin`` (world
     ``(x, y)`` of the lower-left corner, with ``resolution``), which give a map
     that has none its metres; a map_server yaml and a bag set both themselves
-    and refuse them. ``unknown`` is accepted by every format and changes nothing where the
-    format has no unknown cells (Moving AI maps, ASCII grids). Errors are
+    and refuse them. ``unknown`` is refused by the formats that have no unknown cells (Moving AI
+    maps, ASCII grids: every cell is free or blocked), where it could change nothing. Errors are
     :class:`gridnav.MapFormatError` naming the file and line or key.
 
     >>> import gridnav
@@ -75,6 +75,11 @@ def load_map(path: str | Path, **options: Any) -> Grid:
             from .image import check_unknown_policy
 
             check_unknown_policy(unknown)
+            raise MapFormatError(
+                f"unknown={unknown!r} (--unknown) says how a map's unknown cells plan, and this file is read as a "
+                "Moving AI map or an ASCII grid, which has none (every cell is free or blocked); leave it out",
+                path=path,
+            )
         if options:
             from .image import IMAGE_SUFFIXES
 

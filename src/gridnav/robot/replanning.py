@@ -448,7 +448,7 @@ def _load(map: Grid | str | Path, unknown: str | None) -> Grid:
         return map
     from ..io import load_map
 
-    return load_map(map, unknown="blocked" if unknown is None else unknown)
+    return load_map(map) if unknown is None else load_map(map, unknown=unknown)
 
 
 def _sensed_points(grid: Grid, value: object) -> np.ndarray:

@@ -366,7 +366,7 @@ class WorldPlanner:
         else:
             from ..io import load_map
 
-            grid = load_map(map, unknown="blocked" if unknown is None else unknown)
+            grid = load_map(map) if unknown is None else load_map(map, unknown=unknown)
         if grid.resolution is None:
             raise InvalidRequestError(
                 f"{grid.source or 'the grid'} has no resolution, so a plan in metres cannot be placed on it "
