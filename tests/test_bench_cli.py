@@ -35,8 +35,8 @@ def test_bench_writes_records_gppc_csv_and_prints_a_summary(scenario_set, tmp_pa
         ["random-1", "greedy", "20", "20"], ["(all)", "astar", "40", "40"], ["(all)", "greedy", "40", "40"]]
     assert lines[7].startswith("80 queries (80 planned now, 0 already recorded): ")
     assert "0 broken promises" in lines[7]
-    assert lines[8:] == [f"records: {out}", f"GPPC csv: {tmp_path / 'result-astar.csv'}",
-                         f"GPPC csv: {tmp_path / 'result-greedy.csv'}"]
+    assert lines[8:] == [f"records: {out}", f"wrote       {tmp_path / 'result-astar.csv'}",
+                         f"wrote       {tmp_path / 'result-greedy.csv'}"]
     headers, records = read_run(out)
     assert len(records) == 80 and headers[0]["chunk_size"] == 9
     # run again: everything is recorded already
@@ -113,6 +113,46 @@ def test_bench_refuses_a_map_path_of_a_scenario_by_its_rule_without_reading_it(t
     assert not out.exists()
 
 
+def test_an_unwritable_gppc_csv_fails_before_anything_is_planned(scenario_set, tmp_path, capsys):
+    import os
+
+    out, csv = tmp_path / "runs.jsonl", tmp_path / "result.csv"
+    os.mkfifo(csv)  # nobody reads it
+    code, stdout, stderr = run_cli(["bench", scenario_set, "--out", out, "--gppc-csv", csv], capsys)
+    assert code == 2 and stdout == "" and stderr.count("\n") == 1
+    assert "is a FIFO that no process is reading" in stderr
+    assert not out.exists()  # refused before the first query, not after the whole run
+    code, stdout, stderr = run_cli(["bench", scenario_set, "--out", out, "--gppc-csv", out], capsys)
+    assert code == 2 and "name the same file" in stderr and stderr.count("\n") == 1
+    assert not out.exists()  # the records were not written, then overwritten by the csv
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.csv", "set"]  # no temporary file left
+
+
+def test_bench_report_out_is_reserved_before_anything_is_written(scenario_set, tmp_path, capsys, monkeypatch):
+    import os
+
+    import gridnav.experiments.benchmark.report as report_module
+    from gridnav.errors import InvalidRequestError
+
+    out = tmp_path / "runs.jsonl"
+    assert run_cli(["bench", scenario_set, "--algorithm", "astar,greedy", "--out", out], capsys)[0] == 0
+    report = tmp_path / "report"
+    report.mkdir()
+    os.mkfifo(report / "report.md")  # the last file the report writes cannot be written
+    code, stdout, stderr = run_cli(["bench-report", out, "--out", report], capsys)
+    assert code == 2 and stdout == "" and stderr.count("\n") == 1 and "report.md" in stderr
+    assert sorted(p.name for p in report.iterdir()) == ["report.md"]  # no figure, no summary.json before it
+
+    def broken(records):
+        raise InvalidRequestError("drawing failed")
+
+    monkeypatch.setattr(report_module, "plot_time_vs_length", broken)
+    fresh = tmp_path / "new" / "report"
+    code, stdout, stderr = run_cli(["bench-report", out, "--out", fresh], capsys)
+    assert code == 2 and "drawing failed" in stderr
+    assert not (tmp_path / "new").exists()  # the folders made for the report are gone again
+
+
 def test_bench_report_summarizes_and_draws(scenario_set, tmp_path, capsys):
     out = tmp_path / "runs.jsonl"
     assert run_cli(["bench", scenario_set, "--algorithm", "astar,greedy,bfs", "--out", out], capsys)[0] == 0
@@ -133,8 +173,8 @@ def test_bench_report_summarizes_and_draws(scenario_set, tmp_path, capsys):
     report = tmp_path / "report"
     code, stdout, stderr = run_cli(["bench-report", out, "--out", report], capsys)
     assert code == 0, stderr
-    assert stdout.splitlines()[-1] == (f"report written to {report / 'report.md'} (time_vs_length.png, "
-                                       "suboptimality.png, summary.json, report.md)")
+    assert stdout.splitlines()[-4:] == [f"wrote       {report / name}" for name in (
+        "time_vs_length.png", "suboptimality.png", "summary.json", "report.md")]
     text = (report / "report.md").read_text()
     assert "| map | algorithm | queries |" in text and "![" in text and "(all)" in text
     for png in ("time_vs_length.png", "suboptimality.png"):

@@ -10,7 +10,7 @@ import click
 
 from ..options import DEFAULTS
 from ._group import EXIT_OK, cli
-from ._params import MAP, Integer, check_writable, planning_options
+from ._params import MAP, Integer, check_writable, output_folder, planning_options, reserve_outputs
 
 
 class AlgorithmList(click.ParamType):
@@ -106,7 +106,7 @@ def bench_command(scenarios, algorithms, maps_dir, out, gppc_csv, workers, dask,
     if out is not None:
         click.echo(f"records: {out}")
     for path in run.gppc_files:
-        click.echo(f"GPPC csv: {path}")
+        click.echo(f"wrote       {path}")
     return EXIT_OK
 
 
@@ -124,7 +124,7 @@ def bench_report_command(runs: Path, out: Path | None, baseline: str | None, as_
     time_vs_length.png and (when some path is longer than the published
     optimum) suboptimality.png.
     """
-    from ..experiments.benchmark.report import format_summary, summarize, write_report
+    from ..experiments.benchmark.report import format_summary, report_files, summarize, write_report
     from ..experiments.benchmark.records import read_run
 
     headers, records = read_run(runs)
@@ -134,8 +134,12 @@ def bench_report_command(runs: Path, out: Path | None, baseline: str | None, as_
     if baseline is not None and baseline not in algorithms:
         raise click.BadParameter(f"{baseline!r} is not among the records' algorithms {', '.join(algorithms)}",
                                  param_hint="--baseline")
-    if out is not None and out.exists() and not out.is_dir():
-        raise click.BadParameter(f"{str(out)!r} is a file; give a folder", param_hint="--out")
+    files = {}
+    if out is not None:
+        if out.exists() and not out.is_dir():
+            raise click.BadParameter(f"{str(out)!r} is a file; give a folder", param_hint="--out")
+        output_folder(out)  # created now; removed again if the command fails before writing into it
+        files = reserve_outputs({f"--out {name}": out / name for name in report_files(records)}, [runs])
     rows = summarize(records, baseline)
     if as_json:
         click.echo(json.dumps([{k: (None if isinstance(v, float) and v != v else v) for k, v in r.items()}
@@ -143,6 +147,9 @@ def bench_report_command(runs: Path, out: Path | None, baseline: str | None, as_
     else:
         click.echo(format_summary(rows))
     if out is not None:
-        written = write_report(headers, records, out, baseline, source=str(runs))
-        click.echo(f"report written to {out / 'report.md'} ({', '.join(written)})", err=as_json)
+        written = write_report(headers, records, out, baseline, source=str(runs),
+                               outputs={what[len("--out "):]: output for what, output in files.items()})
+        if not as_json:  # as plan and field: no lines besides the JSON
+            for name in written:
+                click.echo(f"wrote       {out / name}")
     return EXIT_OK

@@ -215,8 +215,9 @@ def gppc_rows(records: Sequence[dict[str, Any]]) -> list[list[str]]:
     return rows
 
 
-def write_gppc_csv(records: Sequence[dict[str, Any]], path: str | Path) -> None:
-    """Write one algorithm's records as a GPPC ``result.csv`` (atomically)."""
+def write_gppc_csv(records: Sequence[dict[str, Any]], path: Any) -> None:
+    """Write one algorithm's records as a GPPC ``result.csv``: to a file name (atomically, by the rules of
+    :mod:`gridnav.io.atomic`) or through an :class:`gridnav.io.atomic.Output` reserved beforehand."""
     from ...io.atomic import atomic_write_text
 
     algorithms = {r["algorithm"] for r in records}
@@ -226,4 +227,7 @@ def write_gppc_csv(records: Sequence[dict[str, Any]], path: str | Path) -> None:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(GPPC_COLUMNS)
     writer.writerows(gppc_rows(records))
-    atomic_write_text(path, buffer.getvalue())
+    if hasattr(path, "commit_text"):
+        path.commit_text(buffer.getvalue())
+    else:
+        atomic_write_text(path, buffer.getvalue())

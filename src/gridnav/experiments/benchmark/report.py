@@ -19,10 +19,11 @@ and, if any path was longer than the published optimum, how much longer.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ import numpy as np
 
 from .validate import VERDICTS
 
-__all__ = ["summarize", "format_summary", "markdown_summary", "write_report", "plot_time_vs_length",
+__all__ = ["summarize", "format_summary", "markdown_summary", "write_report", "report_files", "plot_time_vs_length",
            "plot_suboptimality"]
 
 ALL = "(all)"
@@ -174,15 +175,21 @@ def plot_time_vs_length(records: Sequence[dict[str, Any]], title: str | None = N
     return ax
 
 
-def plot_suboptimality(records: Sequence[dict[str, Any]], title: str | None = None):
-    """How much longer than the published optimum the suboptimal paths are, per algorithm; the Axes (None if none)."""
-    plt = _pyplot()
+def _excess(records: Sequence[dict[str, Any]]) -> dict[str, list[float]]:
+    """Per algorithm, how much longer than the published optimum (%) each suboptimal path is."""
     excess: dict[str, list[float]] = {}
     for r in records:
         if r["verdict"] == "suboptimal" and r["ref_length"] > 0:
             excess.setdefault(r["algorithm"], []).append(100 * (r["length"] / r["ref_length"] - 1))
+    return excess
+
+
+def plot_suboptimality(records: Sequence[dict[str, Any]], title: str | None = None):
+    """How much longer than the published optimum the suboptimal paths are, per algorithm; the Axes (None if none)."""
+    excess = _excess(records)
     if not excess:
         return None
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     top = max(max(v) for v in excess.values())
     bins = np.linspace(0, top if top > 0 else 1, 40)
@@ -197,33 +204,50 @@ def plot_suboptimality(records: Sequence[dict[str, Any]], title: str | None = No
 
 # -------------------------------------------------------------------------- report
 
+def report_files(records: Sequence[dict[str, Any]]) -> list[str]:
+    """The files :func:`write_report` writes for ``records``, in the order it writes them: the figures
+    (``suboptimality.png`` only when some path is longer than the published optimum), ``summary.json``,
+    ``report.md``."""
+    figures = ["time_vs_length.png"] + (["suboptimality.png"] if _excess(records) else [])
+    return figures + ["summary.json", "report.md"]
+
+
 def write_report(headers: Sequence[dict[str, Any]], records: Sequence[dict[str, Any]], out: str | Path,
-                 baseline: str | None = None, source: str | None = None) -> list[str]:
-    """Write ``report.md``, ``summary.json`` and the figures into folder ``out``; the files written."""
-    from ...io.atomic import atomic_write_text
+                 baseline: str | None = None, source: str | None = None,
+                 outputs: Mapping[str, Any] | None = None) -> list[str]:
+    """Write :func:`report_files` into folder ``out``; the names of the files written.
+
+    Every file follows the rules of :mod:`gridnav.io.atomic`, reserved before
+    anything is drawn: ``outputs`` maps each name to an
+    :class:`gridnav.io.atomic.Output` the caller reserved (the command line
+    does, as for every file it writes), else they are reserved here in ``out``
+    (created if absent). A failure leaves no file of the report half written.
+    A ``suboptimality.png`` of an earlier report that no longer applies is removed.
+    """
+    from ...io.atomic import Output
     from ...viz import save_figure
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    rows = summarize(records, baseline)
-    written = []
-    figures = []
-    ax = plot_time_vs_length(records)
-    save_figure(ax, out / "time_vs_length.png")
-    figures.append(("time_vs_length.png", "Time per query against the published optimal length"))
-    ax = plot_suboptimality(records)
-    if ax is not None:
-        save_figure(ax, out / "suboptimality.png")
-        figures.append(("suboptimality.png", "How much longer than the published optimum the suboptimal paths are"))
-    elif (out / "suboptimality.png").exists():
+    names = report_files(records)
+    with contextlib.ExitStack() as reserved:
+        if outputs is None:
+            out.mkdir(parents=True, exist_ok=True)
+            outputs = {name: reserved.enter_context(Output(out / name, name)) for name in names}
+        missing = sorted(set(names) - set(outputs))
+        if missing:
+            raise ValueError(f"write_report needs an output for each of {names}; missing {missing}")
+        rows = summarize(records, baseline)
+        figures = [("time_vs_length.png", "Time per query against the published optimal length")]
+        save_figure(plot_time_vs_length(records), outputs["time_vs_length.png"])
+        if "suboptimality.png" in names:
+            save_figure(plot_suboptimality(records), outputs["suboptimality.png"])
+            figures.append(("suboptimality.png", "How much longer than the published optimum the suboptimal paths are"))
+        summary = {"source": source, "sessions": list(headers), "rows": rows}
+        outputs["summary.json"].commit_text(json.dumps(_json_ready(summary), indent=1, allow_nan=False) + "\n")
+        outputs["report.md"].commit_text(_markdown(headers, records, rows, figures, source))
+    if "suboptimality.png" not in names and (out / "suboptimality.png").is_file():
         (out / "suboptimality.png").unlink()  # a figure of an earlier report that no longer applies
-    written += [name for name, _ in figures]
-    summary = {"source": source, "sessions": list(headers), "rows": rows}
-    atomic_write_text(out / "summary.json", json.dumps(_json_ready(summary), indent=1, allow_nan=False) + "\n")
-    written.append("summary.json")
-    atomic_write_text(out / "report.md", _markdown(headers, records, rows, figures, source))
-    written.append("report.md")
-    return written
+    return names
 
 
 def _json_ready(value: Any) -> Any:

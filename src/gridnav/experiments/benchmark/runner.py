@@ -27,13 +27,14 @@ same ``out`` and it plans only the queries not yet recorded.
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import os
 import platform
 import sys
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -509,11 +510,15 @@ def _check_output(path: Path | None, what: str) -> None:
         raise InvalidRequestError(f"{what} {str(path)!r} is a directory; give a file name")
 
 
-def _check_not_inputs(files: Sequence[ScenarioFile], outputs: Sequence[tuple[str, Path | None]]) -> None:
+def _inputs(files: Sequence[ScenarioFile]) -> list[str]:
+    """The files a run reads: its scenario files and their maps."""
+    return [f.scen for f in files] + [m for f in files for m in f.maps]
+
+
+def _check_not_inputs(inputs: Sequence[str], outputs: Sequence[tuple[str, Path | None]]) -> None:
     """Refuse an output that is one of the run's inputs (a scenario file or a map): writing it would destroy it."""
     from ...io.atomic import _same_file
 
-    inputs = [f.scen for f in files] + [m for f in files for m in f.maps]
     for what, path in outputs:
         if path is None or not path.exists():
             continue
@@ -574,7 +579,9 @@ def run_benchmark(
         Plan ``sample`` queries per scenario file drawn with ``seed`` (None: all).
     gppc_csv : path, optional
         Also write the GPPC start kit's ``result.csv`` columns (one file per
-        algorithm, :func:`gppc_paths`), from every record of the run file.
+        algorithm, :func:`gppc_paths`), from every record of the run file;
+        each is reserved before the first query (:class:`gridnav.io.atomic.Output`:
+        neither ``out`` nor an input) and written when the run ends.
     progress : bool or None
         A progress bar on stderr (None: when stderr is a terminal).
     **options
@@ -601,48 +608,61 @@ def run_benchmark(
     out_path = None if out is None else Path(out)
     gppc_path = None if gppc_csv is None else Path(gppc_csv)
     _check_output(out_path, "out")
-    _check_output(gppc_path, "gppc_csv")
     files = _sample(load_scenario_files(scenarios, maps_dir), sample, seed)
-    gppc_files = [] if gppc_path is None else list(gppc_paths(gppc_path, accepted).values())
-    _check_not_inputs(files, [("out", out_path)] + [("gppc_csv", p) for p in gppc_files])
-    earlier = [] if out_path is None else _resume(out_path, options)
-    done = {query_key(r) for r in earlier}
-    tasks = plan_tasks(files, accepted, options, chunk_size, done)
-    total = sum(len(t.queries) for t in tasks)
-    wanted = sum(f.count for f in files) * len(accepted)
-    for name, why in refused.items():
-        if on_refused is not None:
-            on_refused(name, why)
-    header = _header(accepted, refused, options, files, total, wanted - total, sample, seed, chunk_size, executor_info)
+    gppc_targets = {} if gppc_path is None else gppc_paths(gppc_path, accepted)
+    inputs = _inputs(files)
+    _check_not_inputs(inputs, [("out", out_path)])
+    # The GPPC files are reserved now, before any planning, and written when the run ends (gridnav.io.atomic):
+    # a target that cannot be written fails at once, and a failed run leaves none of them.
+    with _reserved(gppc_targets, out_path, inputs) as gppc_outputs:
+        earlier = [] if out_path is None else _resume(out_path, options)
+        done = {query_key(r) for r in earlier}
+        tasks = plan_tasks(files, accepted, options, chunk_size, done)
+        total = sum(len(t.queries) for t in tasks)
+        wanted = sum(f.count for f in files) * len(accepted)
+        for name, why in refused.items():
+            if on_refused is not None:
+                on_refused(name, why)
+        header = _header(accepted, refused, options, files, total, wanted - total, sample, seed, chunk_size, executor_info)
 
-    records: list[dict[str, Any]] = []
-    writer = None
-    if out_path is not None and tasks:  # nothing is written before here, and nothing when all is recorded
-        cut_partial_line(out_path)
-        writer = RunWriter(out_path)
-        writer.write([header])
-    bar = _progress_bar(progress, total)
-    try:
-        if tasks:
-            with open_executor(workers, dask) as executor:
-                for chunk in executor.imap_unordered(run_task, tasks):
-                    if writer is not None:
-                        writer.write(chunk)
-                    records.extend(chunk)
-                    if bar is not None:
-                        bar.update(len(chunk))
-    finally:
-        if bar is not None:
-            bar.close()
-        if writer is not None:
-            writer.close()
-    every = earlier + records
-    run = BenchmarkRun(header, every, total, wanted - total, refused, time.perf_counter() - began)
-    if gppc_path is not None:
-        for name, path in gppc_paths(gppc_path, accepted).items():
-            write_gppc_csv([r for r in every if r["algorithm"] == name], path)
-            run.gppc_files.append(str(path))
-    return run
+        records: list[dict[str, Any]] = []
+        writer = None
+        if out_path is not None and tasks:  # nothing is written before here, and nothing when all is recorded
+            cut_partial_line(out_path)
+            writer = RunWriter(out_path)
+            writer.write([header])
+        bar = _progress_bar(progress, total)
+        try:
+            if tasks:
+                with open_executor(workers, dask) as executor:
+                    for chunk in executor.imap_unordered(run_task, tasks):
+                        if writer is not None:
+                            writer.write(chunk)
+                        records.extend(chunk)
+                        if bar is not None:
+                            bar.update(len(chunk))
+        finally:
+            if bar is not None:
+                bar.close()
+            if writer is not None:
+                writer.close()
+        every = earlier + records
+        run = BenchmarkRun(header, every, total, wanted - total, refused, time.perf_counter() - began)
+        for name, output in gppc_outputs.items():
+            write_gppc_csv([r for r in every if r["algorithm"] == name], output)
+            run.gppc_files.append(str(gppc_targets[name]))
+        return run
+
+
+@contextlib.contextmanager
+def _reserved(targets: dict[str, Path], out_path: Path | None, inputs: Sequence[str]) -> Iterator[dict[str, Any]]:
+    """An :class:`gridnav.io.atomic.Output` for each GPPC csv (none the records file or an input), given up
+    unless committed inside the block."""
+    from ...io.atomic import Output, check_distinct
+
+    check_distinct([("out", out_path), *(("gppc_csv", path) for path in targets.values())])
+    with contextlib.ExitStack() as reserved:
+        yield {name: reserved.enter_context(Output(path, "gppc_csv", inputs=inputs)) for name, path in targets.items()}
 
 
 def summary_line(run: BenchmarkRun) -> str:
