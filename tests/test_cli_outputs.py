@@ -59,6 +59,25 @@ def test_an_unknown_example_is_one_line_naming_the_choices(argv, capsys):
     assert "unknown example map" in err and "arena.map" in err and "gridnav examples" in err
 
 
+@pytest.mark.parametrize("argv, said", [
+    (["plan", "example:turtlebot3_world/map.yaml", "--start", "0,0", "--goal", "1,1", "--resolution", "2"],
+     "example:turtlebot3_world/map.yaml sets its own resolution"),
+    (["info", "example:turtlebot3_world/map.yaml", "--topic", "/map"], "example:turtlebot3_world/map.yaml: options"),
+    (["plan", "example:arena.map", "--start", "3,3", "--goal", "4,4", "--unknown", "free"], "example:arena.map: unknown="),
+    (["plan", "example:arena.map", "--scen", "example:turtlebot3_world/map.yaml", "--index", "0"],
+     "example:turtlebot3_world/map.yaml:1: expected 'version 1'"),
+    (["plan", "example:arena.map", "--start", "3,3", "--goal", "4,4", "--out", "EXAMPLE"],
+     "--out 'example:arena.map' is the input 'example:arena.map'"),
+])
+def test_errors_about_a_shipped_example_name_it_as_typed(argv, said, capsys):
+    """The library's messages name the example's file; the command line says example:NAME, as the user typed."""
+    folder = str(gridnav.examples.path("arena.map").parent)
+    argv = [gridnav.examples.path("arena.map") if part == "EXAMPLE" else part for part in argv]
+    code, out, err = run_cli(argv, capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert said in err and folder not in err, err
+
+
 # ------------------------------------------------------------------ metres on any map
 def test_metres_on_a_moving_ai_map_say_what_is_missing(capsys):
     code, out, err = run_cli(["plan", "example:arena.map", "--start-xy", "1,1", "--goal-xy", "2,2",

@@ -70,7 +70,9 @@ def _exit_on_signals():
 
 
 def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    text = " ".join(str(message).split())
+    from ..examples import cli_text
+
+    text = cli_text(" ".join(str(message).split()))
     prefix = "" if issubclass(category, GridnavWarning) else f"{category.__name__}: "
     click.echo(f"gridnav: warning: {prefix}{text}", err=True)
 
@@ -82,28 +84,32 @@ def _main(argv: list[str] | None) -> None:
         if isinstance(err.__cause__, KeyboardInterrupt):  # click turns Ctrl-C into Abort
             click.echo("gridnav: interrupted", err=True)
             sys.exit(130)
-        click.echo("gridnav: error: aborted", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        _error("aborted")
     except click.exceptions.NoArgsIsHelpError as err:  # a bare `gridnav`: help is the answer
         click.echo(err.format_message())
         sys.exit(EXIT_OK)
     except click.exceptions.UsageError as err:
-        click.echo(f"gridnav: error: {err.format_message()} (see 'gridnav {_command(argv)}--help')", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        _error(f"{err.format_message()} (see 'gridnav {_command(argv)}--help')")
     except click.exceptions.ClickException as err:
-        click.echo(f"gridnav: error: {err.format_message()}", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        _error(err.format_message())
     except GridnavError as err:
-        click.echo(f"gridnav: error: {err}", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        _error(str(err))
     except OSError as err:
         where = f"{err.filename}: " if getattr(err, "filename", None) else ""
-        click.echo(f"gridnav: error: {where}{err.strerror or err}", err=True)
-        sys.exit(EXIT_BAD_INPUT)
+        _error(f"{where}{err.strerror or err}")
     except KeyboardInterrupt:
         click.echo("gridnav: interrupted", err=True)
         sys.exit(130)
     sys.exit(code if isinstance(code, int) else EXIT_OK)
+
+
+def _error(message: str) -> None:
+    """The one line of a user error, and exit code 2. A shipped example's file is named as the user
+    typed it, ``example:NAME`` (the library's messages name the file)."""
+    from ..examples import cli_text
+
+    click.echo(f"gridnav: error: {cli_text(message)}", err=True)
+    sys.exit(EXIT_BAD_INPUT)
 
 
 def _command(argv: list[str] | None) -> str:

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import click
 
-from ..examples import cli_name
 from ..io.bagfiles import WRITE_SUFFIXES
 from ..robot.costmap import DEFAULT_COST_SCALING
 from ._group import EXIT_NO_PATH, EXIT_OK, cli
@@ -170,7 +169,7 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         if grid.resolution is None:
             ends = "--start-pose/--goal-pose (poses" if pose_form else "--start-xy/--goal-xy (metres"
             raise click.UsageError(
-                f"{cli_name(map_path)} has no resolution, so {ends}) cannot be placed on it: a Moving AI "
+                f"{map_path} has no resolution, so {ends}) cannot be placed on it: a Moving AI "
                 "map, ASCII grid or plain image is in cells; give --resolution M (metres per cell) and --origin X,Y "
                 "(default 0,0), or plan in cells with --start R,C --goal R,C"
             )
@@ -190,8 +189,8 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
 
     grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
     if scenario is not None and (scenario.height, scenario.width) != grid.shape:
-        raise click.BadParameter(f"query {index} of {cli_name(scen)!r} is for a {scenario.width}x{scenario.height} map "
-                                 f"({scenario.map_name}), but {cli_name(map_path)!r} is {grid.cols}x{grid.rows}",
+        raise click.BadParameter(f"query {index} of {str(scen)!r} is for a {scenario.width}x{scenario.height} map "
+                                 f"({scenario.map_name}), but {str(map_path)!r} is {grid.cols}x{grid.rows}",
                                  param_hint="--scen")
     planner = Planner(grid, **plan_options)
     result = planner.plan(start, goal, trace=plot is not None)
@@ -343,7 +342,7 @@ def _scenario(scen, index, start, goal, start_xy, goal_xy):
         raise click.UsageError("--scen/--index give the start and goal; leave out --start, --goal, --start-xy, --goal-xy")
     scenarios = load_scenarios(scen)
     if index >= len(scenarios):
-        raise click.BadParameter(f"{index}: {cli_name(scen)!r} has {len(scenarios)} queries (0..{len(scenarios) - 1})",
+        raise click.BadParameter(f"{index}: {str(scen)!r} has {len(scenarios)} queries (0..{len(scenarios) - 1})",
                                  param_hint="--index")
     return scenarios[index]
 

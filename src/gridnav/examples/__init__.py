@@ -32,11 +32,13 @@ True
 
 from __future__ import annotations
 
+import os
+import re
 from pathlib import Path
 
 from ..errors import UnknownOptionError
 
-__all__ = ["EXAMPLES", "names", "path", "describe", "cli_name", "CLI_PREFIX", "UnknownOptionError"]
+__all__ = ["EXAMPLES", "names", "path", "describe", "cli_name", "cli_text", "CLI_PREFIX", "UnknownOptionError"]
 
 # name (a path relative to this folder) -> what the file is.
 EXAMPLES: dict[str, str] = {
@@ -53,6 +55,9 @@ EXAMPLES: dict[str, str] = {
 CLI_PREFIX = "example:"
 
 _FOLDER = Path(__file__).resolve().parent
+# The examples' files as they appear in text: the longest name first (arena.map.scen before arena.map), whole names.
+_EXAMPLE_FILES = re.compile(re.escape(str(_FOLDER) + os.sep)
+                            + "(" + "|".join(re.escape(n) for n in sorted(EXAMPLES, key=len, reverse=True)) + r")(?![\w.-])")
 
 
 def cli_name(file: str | Path) -> str:
@@ -66,6 +71,21 @@ def cli_name(file: str | Path) -> str:
     except (ValueError, OSError):
         return str(file)
     return CLI_PREFIX + name if name in EXAMPLES else str(file)
+
+
+def cli_text(text: str) -> str:
+    """``text`` with the file of every shipped example written as the command line names it, ``example:NAME``.
+
+    The command line reads ``example:NAME`` as the file :func:`path` gives, and
+    messages from the library name that file; it passes every line it prints
+    about an error through here, so they say what the user typed.
+
+    >>> cli_text(f"{path('arena.map')}:3: bad height; {path('arena.map.scen')}")
+    'example:arena.map:3: bad height; example:arena.map.scen'
+    """
+    if str(_FOLDER) not in text:
+        return text
+    return _EXAMPLE_FILES.sub(lambda found: CLI_PREFIX + found.group(1), text)
 
 
 def names() -> list[str]:
