@@ -40,3 +40,16 @@ def test_readme_bag_example_output(tmp_path):
 
 def test_readme_bag_figure_is_committed():
     assert (ROOT / "docs" / "images" / "ros-bag-mcap.png").stat().st_size > 1000
+
+
+def test_the_script_that_draws_the_figures_runs_in_a_fresh_interpreter(tmp_path):
+    """docs/images/make_images.py imports what it uses (gridnav.io.rosbag loads on first use), and draws both."""
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, str(ROOT / "docs" / "images" / "make_images.py"), str(tmp_path)],
+                          capture_output=True, text=True, timeout=600, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert proc.returncode == 0, proc.stderr
+    for name in ("ros-turtlebot3.png", "ros-bag-mcap.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert proc.stdout.splitlines() == [f"wrote {tmp_path / name}" for name in ("ros-turtlebot3.png", "ros-bag-mcap.png")]
