@@ -56,8 +56,8 @@ CLI_PREFIX = "example:"
 
 _FOLDER = Path(__file__).resolve().parent
 # The examples' files as they appear in text: the longest name first (arena.map.scen before arena.map), whole names.
-_EXAMPLE_FILES = re.compile(re.escape(str(_FOLDER) + os.sep)
-                            + "(" + "|".join(re.escape(n) for n in sorted(EXAMPLES, key=len, reverse=True)) + r")(?![\w.-])")
+_EXAMPLE_FILES = re.compile(re.escape(str(_FOLDER) + os.sep) + "("
+                            + "|".join(re.escape(n) for n in sorted(EXAMPLES, key=len, reverse=True)) + r")(?![\w.-])")
 
 
 def cli_name(file: str | Path) -> str:
