@@ -59,6 +59,25 @@ def test_an_unknown_example_is_one_line_naming_the_choices(argv, capsys):
     assert "unknown example map" in err and "arena.map" in err and "gridnav examples" in err
 
 
+@pytest.mark.parametrize("argv, said", [
+    (["plan", "example:turtlebot3_world/map.yaml", "--start", "0,0", "--goal", "1,1", "--resolution", "2"],
+     "example:turtlebot3_world/map.yaml sets its own resolution"),
+    (["info", "example:turtlebot3_world/map.yaml", "--topic", "/map"], "example:turtlebot3_world/map.yaml: options"),
+    (["plan", "example:arena.map", "--start", "3,3", "--goal", "4,4", "--unknown", "free"], "example:arena.map: unknown="),
+    (["plan", "example:arena.map", "--scen", "example:turtlebot3_world/map.yaml", "--index", "0"],
+     "example:turtlebot3_world/map.yaml:1: expected 'version 1'"),
+    (["plan", "example:arena.map", "--start", "3,3", "--goal", "4,4", "--out", "EXAMPLE"],
+     "--out 'example:arena.map' is the input 'example:arena.map'"),
+])
+def test_errors_about_a_shipped_example_name_it_as_typed(argv, said, capsys):
+    """The library's messages name the example's file; the command line says example:NAME, as the user typed."""
+    folder = str(gridnav.examples.path("arena.map").parent)
+    argv = [gridnav.examples.path("arena.map") if part == "EXAMPLE" else part for part in argv]
+    code, out, err = run_cli(argv, capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert said in err and folder not in err, err
+
+
 # ------------------------------------------------------------------ metres on any map
 def test_metres_on_a_moving_ai_map_say_what_is_missing(capsys):
     code, out, err = run_cli(["plan", "example:arena.map", "--start-xy", "1,1", "--goal-xy", "2,2",
@@ -68,10 +87,26 @@ def test_metres_on_a_moving_ai_map_say_what_is_missing(capsys):
     assert "unknown" not in err  # the old message blamed an option never given
 
 
-def test_unknown_on_a_map_without_unknown_cells_changes_nothing(capsys):
-    plain = run_cli(["info", "example:arena.map", "--json"], capsys)
-    free = run_cli(["info", "example:arena.map", "--unknown", "free", "--json"], capsys)
-    assert plain[0] == free[0] == 0 and json.loads(plain[1]) == json.loads(free[1])
+@pytest.mark.parametrize("command", [
+    ["info", "MAP", "--unknown", "free"],
+    ["info", "MAP", "--unknown", "blocked", "--json"],
+    ["plan", "MAP", "--start", "0,0", "--goal", "1,1", "--unknown", "free"],
+    ["field", "MAP", "--source", "0,0", "--out", "field.npy", "--unknown", "free"],
+])
+@pytest.mark.parametrize("text", ["..#\n...\n", "type octile\nheight 2\nwidth 3\nmap\n..@\n...\n"])
+def test_unknown_on_a_map_that_has_no_unknown_cells_is_refused(tmp_path, capsys, monkeypatch, command, text):
+    """An ASCII grid or a Moving AI map has no unknown cells: --unknown could change nothing, so it is refused."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.txt").write_text(text)
+    code, out, err = run_cli([("a.txt" if part == "MAP" else part) for part in command], capsys)
+    assert code == 2 and out == "" and err.count("\n") == 1, err
+    assert "(--unknown)" in err and "has none (every cell is free or blocked); leave it out" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]  # nothing written
+
+
+def test_unknown_where_no_map_is_read_is_refused(capsys):
+    code, out, err = run_cli(["info", "--engine", "--unknown", "free"], capsys)
+    assert code == 2 and out == "" and "--engine reads none" in err
 
 
 def test_resolution_and_origin_give_any_map_metres(tmp_path, capsys):
