@@ -150,6 +150,25 @@ def test_the_first_workspace_is_mapped_when_the_planner_is_built():
         assert mapped == pages, (name, buffers)
 
 
+def test_a_workspace_beyond_the_limit_is_left_to_map_its_pages_as_the_search_touches_them(monkeypatch):
+    """Mapping costs about 0.25 ms a MB and makes every page resident: a huge map's planner skips it."""
+    import numpy as np
+
+    import gridnav
+    from gridnav._kernels import driver
+
+    calls = []
+    original = driver.Workspace.map_pages
+    monkeypatch.setattr(driver.Workspace, "map_pages", lambda self: calls.append(self.nbytes) or original(self))
+    grid = gridnav.Grid(np.zeros((64, 64), dtype=bool))
+    gridnav.Planner(grid, backend="numba")
+    made = len(calls)
+    assert made >= 1 and max(calls) <= driver.MAP_PAGES_MAX_BYTES
+    monkeypatch.setattr(driver, "MAP_PAGES_MAX_BYTES", min(calls) - 1)
+    gridnav.Planner(grid, backend="numba")
+    assert len(calls) == made
+
+
 @pytest.mark.slow
 def test_setup_detail_tells_a_compilation_from_a_cache_load(tmp_path):
     cache = {"NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}

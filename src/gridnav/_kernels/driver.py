@@ -103,6 +103,10 @@ NO_BUDGET = 2**62
 LINE = 64
 # Bytes of a memory page: Workspace.map_pages writes one byte in each.
 PAGE = mmap.PAGESIZE
+# A planner maps its first workspace's pages when it is built only up to this size: beyond it mapping costs
+# more than the page faults a first query pays for the pages it touches (0.25 ms a MB here), and it would make
+# a huge map's whole workspace resident for a short query.
+MAP_PAGES_MAX_BYTES = 32 * 2**20
 
 _STATUS = {FOUND: PlanStatus.FOUND, NO_PATH: PlanStatus.NO_PATH, LIMIT_REACHED: PlanStatus.LIMIT_REACHED}
 _FOUND = PlanStatus.FOUND
@@ -430,7 +434,8 @@ class _WorkspacePool:
         self._workspaces: list = []  # every workspace made: the most queries that ran at once
         self._idle: list = []
         self.workspace = self._new_workspace_kept()  # the first, made up front
-        self.workspace.map_pages()  # while the planner is built: the first query does not pay the page faults
+        if self.workspace.nbytes <= MAP_PAGES_MAX_BYTES:
+            self.workspace.map_pages()  # while the planner is built: the first query does not pay the page faults
         self._idle.append(self.workspace)
 
     def _new_workspace_kept(self):
