@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from .._kernels._jit import njit
 from ..grid import Grid
 from ..result import PlanStatus, outcome
 from ..spaces import PoseSpace
@@ -57,7 +58,7 @@ from .curves import dubins as dubins_core
 from .curves import reeds_shepp as rs_core
 from .footprint import cost_factor, path_first_collision
 
-__all__ = ["HybridAStar", "ANALYTIC_EXPANSION_RATIO", "PRIMITIVES"]
+__all__ = ["HybridAStar", "ANALYTIC_EXPANSION_RATIO", "PRIMITIVES", "drive"]
 
 # Nav2's analytic_expansion_ratio (smac_planner_hybrid.cpp, default 3.5): the analytic expansion is
 # tried every h / ratio expansions (h in cells), so more often near the goal.
@@ -66,20 +67,34 @@ ANALYTIC_EXPANSION_RATIO = 3.5
 # The motion primitives in Nav2's order (HybridMotionTable): (steering, direction); steering +1 left,
 # 0 straight, -1 right; direction +1 forward, -1 reverse. Dubins uses the first three.
 PRIMITIVES = ((0, 1), (1, 1), (-1, 1), (0, -1), (1, -1), (-1, -1))
+_STEERING = np.array([s for s, _ in PRIMITIVES], dtype=np.int64)
+_DIRECTION = np.array([d for _, d in PRIMITIVES], dtype=np.int64)
 
 _TWO_PI = 2.0 * math.pi
 
+# The search's numbers, one float64 array (``HybridAStar.params``) the compiled steps below take.
+(P_RES, P_OX, P_OY, P_RADIUS, P_BIN_SIZE, P_NON_STRAIGHT, P_CHANGE, P_REVERSE, P_TOL_M, P_TOL_RAD,
+ P_STRAIGHT, P_ARC, P_STRAIGHT_STEP, P_ARC_STEP) = range(14)
+# Its whole numbers, one int64 array (``HybridAStar.ints``).
+I_ROWS, I_COLS, I_BINS, I_PRIMITIVES, I_STRAIGHT_PIECES, I_ARC_PIECES, I_REVERSES, I_TOLERANCE, I_MAX_EXPANSIONS = \
+    range(9)
 
-def _wrap(angle: float) -> float:
+# The steps of the search below are compiled (numba) and shared by this reference and the compiled engine
+# (:mod:`gridnav.kinematic.hybrid_astar_kernel`), so both compute every pose, cost and test with the same
+# floating-point operations; under ``NUMBA_DISABLE_JIT=1`` they run as Python.
+
+
+@njit(cache=True)
+def _wrap(angle):
     """``angle`` in (-pi, pi]."""
-    a = math.fmod(angle + math.pi, _TWO_PI)
+    a = np.fmod(angle + math.pi, _TWO_PI)
     if a <= 0.0:
         a += _TWO_PI
     return a - math.pi
 
 
-def drive(pose: tuple[float, float, float], steering: int, signed_length: float,
-          radius: float) -> tuple[float, float, float]:
+@njit(cache=True)
+def drive(pose, steering, signed_length, radius):
     """The pose after driving ``signed_length`` metres (negative: reverse) with ``steering`` at ``radius``."""
     x, y, yaw = pose
     if steering == 0:
@@ -90,8 +105,154 @@ def drive(pose: tuple[float, float, float], steering: int, signed_length: float,
     return (x + k * (math.sin(end) - math.sin(yaw)), y - k * (math.cos(end) - math.cos(yaw)), end)
 
 
+@njit(cache=True)
+def bin_of(x, y, yaw, params, ints):
+    """``(row, col, heading bin)`` of a pose on the map (bin ``k`` centred on ``k * 2 pi / bins``; any finite yaw)."""
+    u = int(math.floor((x - params[P_OX]) / params[P_RES]))
+    up = int(math.floor((y - params[P_OY]) / params[P_RES]))
+    bins = ints[I_BINS]
+    k = np.fmod(np.floor(yaw / params[P_BIN_SIZE] + 0.5), bins)  # exact: a whole number of any size
+    if k < 0.0:
+        k += bins
+    return ints[I_ROWS] - 1 - up, u, int(k)
+
+
+@njit(cache=True)
+def step_cost(tables, params, index, parent_index, x, y, length):
+    """Nav2's traversal cost of primitive ``index`` (module docstring, step 5), ending at ``(x, y)``."""
+    cost = length * cost_factor(tables, (x - params[P_OX]) / params[P_RES], (y - params[P_OY]) / params[P_RES])
+    if _STEERING[index] != 0:
+        change = parent_index >= 0 and parent_index != index
+        cost *= params[P_NON_STRAIGHT] + (params[P_CHANGE] if change else 0.0)
+    if _DIRECTION[index] < 0:
+        cost *= params[P_REVERSE]
+    return cost
+
+
+@njit(cache=True)
+def free_primitive(tables, params, ints, pose, index, poses, cells, lengths):
+    """Primitive ``index`` from ``pose``: its poses into ``poses[:pieces + 1]`` (``pose`` first, at most a cell
+    apart; their cells into ``cells``, the steps' lengths in cells into ``lengths``). Returns ``pieces`` when
+    every step passes the footprint's step rule, else -1."""
+    steering = _STEERING[index]
+    direction = _DIRECTION[index]
+    if steering == 0:
+        pieces, step = ints[I_STRAIGHT_PIECES], params[P_STRAIGHT_STEP]
+    else:
+        pieces, step = ints[I_ARC_PIECES], params[P_ARC_STEP]
+    res, ox, oy = params[P_RES], params[P_OX], params[P_OY]
+    for i in range(pieces + 1):
+        if i == 0:
+            x, y, yaw = pose
+        else:
+            x, y, yaw = drive(pose, steering, direction * step * i, params[P_RADIUS])
+            lengths[i - 1] = step / res
+        poses[i, 0], poses[i, 1], poses[i, 2] = x, y, yaw
+        cells[i, 0], cells[i, 1], cells[i, 2] = (x - ox) / res, (y - oy) / res, yaw
+    if path_first_collision(tables, cells[:pieces + 1], lengths[:pieces]) >= 0:
+        return -1
+    return pieces
+
+
+@njit(cache=True)
+def reached(x, y, yaw, goal, params):
+    """Whether the pose is within ``goal_tolerance`` ``(metres, radians)`` of the goal pose."""
+    return (math.hypot(x - goal[0], y - goal[1]) <= params[P_TOL_M]
+            and abs(_wrap(yaw - goal[2])) <= params[P_TOL_RAD])
+
+
+@njit(cache=True)
+def _reeds_shepp_samples(pose, goal, radius, step):
+    path = rs_core.reeds_shepp_path(pose, goal, radius)
+    poses, directions = rs_core.sample(path, step)
+    length = 0.0
+    for s in path[1]:
+        length += abs(s)
+    return poses, directions, length
+
+
+@njit(cache=True)
+def _dubins_samples(pose, goal, radius, step):
+    path = dubins_core.dubins_path(pose, goal, radius)
+    poses, directions = dubins_core.sample(path, step)
+    length = 0.0
+    for s in path[1]:
+        length += abs(s)
+    return poses, directions, length
+
+
+@njit(cache=True)
+def curve_samples(pose, goal, params, ints):
+    """The shortest curve from ``pose`` to ``goal`` (Reeds-Shepp when the vehicle reverses, else Dubins),
+    sampled at most a cell apart (:mod:`gridnav.kinematic.curves`): ``(poses, directions, length)``,
+    ``pose`` first; ``directions[i]`` is the direction driven into ``poses[i]`` (a cusp's pose comes twice).
+
+    A curve of no length (the goal is the pose, but for the last bits of its yaw) is the pose twice,
+    so the path ends on the goal pose all the same.
+    """
+    if ints[I_REVERSES]:
+        poses, directions, length = _reeds_shepp_samples(pose, goal, params[P_RADIUS], params[P_RES])
+    else:
+        poses, directions, length = _dubins_samples(pose, goal, params[P_RADIUS], params[P_RES])
+    if poses.shape[0] == 1:
+        twice = np.empty((2, 3))
+        twice[0] = poses[0]
+        twice[1] = poses[0]
+        poses = twice
+        directions = np.full(2, directions[0], dtype=np.int8)
+    return poses, directions, length
+
+
+@njit(cache=True)
+def curve_cost(tables, params, poses, directions, goal, parent_index):
+    """``(free, cost)`` of the samples of :func:`curve_samples`: whether every step passes the footprint's
+    step rule, and then (the last pose set to ``goal`` itself, which the curve's end lies within 1e-9 of)
+    the steps' Nav2 cost, each step a primitive of its own (straight, or an arc of its turn), the first
+    following primitive ``parent_index``."""
+    n = poses.shape[0]
+    res, ox, oy = params[P_RES], params[P_OX], params[P_OY]
+    cells = np.empty((n, 3))
+    for i in range(n):
+        cells[i, 0], cells[i, 1], cells[i, 2] = (poses[i, 0] - ox) / res, (poses[i, 1] - oy) / res, poses[i, 2]
+    if path_first_collision(tables, cells, np.zeros(0)) >= 0:
+        return False, 0.0
+    poses[n - 1, 0], poses[n - 1, 1], poses[n - 1, 2] = goal
+    cost = 0.0
+    previous = parent_index
+    for i in range(1, n):
+        turn = _wrap(poses[i, 2] - poses[i - 1, 2])
+        chord = math.hypot(poses[i, 0] - poses[i - 1, 0], poses[i, 1] - poses[i - 1, 1])
+        if chord == 0.0 and turn == 0.0:
+            continue  # a cusp's pose, twice
+        steering = 0 if abs(turn) < 1e-12 else (1 if turn * directions[i] > 0 else -1)
+        length = chord if steering == 0 else chord * (0.5 * abs(turn)) / math.sin(0.5 * abs(turn))
+        index = (0 if steering == 0 else 1 if steering > 0 else 2) + (0 if directions[i] > 0 else 3)
+        cost += step_cost(tables, params, index, previous, poses[i, 0], poses[i, 1], length)
+        previous = index
+    return True, cost
+
+
+@njit(cache=True)
+def heuristic(field, row, col, pose, goal, params, ints):
+    """``max(obstacle heuristic, curve length)`` in metres for a pose in cell ``(row, col)``; ``inf`` when the
+    goal's cell is out of reach from it (then no curve length is computed)."""
+    obstacle = field[row, col]
+    if not math.isfinite(obstacle):
+        return math.inf
+    if ints[I_REVERSES]:
+        curve = rs_core.reeds_shepp_length(pose, goal, params[P_RADIUS])
+    else:
+        curve = dubins_core.dubins_length(pose, goal, params[P_RADIUS])
+    return curve if curve > obstacle else obstacle
+
+
 class HybridAStar:
-    """The reference Hybrid A* (see the module docstring), built once per grid and options."""
+    """The reference Hybrid A* (see the module docstring), built once per grid and options.
+
+    The loop is plain Python (dicts of bins, ``heapq``); each step of it (a primitive's poses and its
+    check, a cost, a bin, the heuristic, the analytic curve) is one of the compiled functions above,
+    which the compiled engine calls too.
+    """
 
     def __init__(self, grid: Grid, options: Any):
         self.grid = grid
@@ -117,53 +278,61 @@ class HybridAStar:
         self.arc_length = self.radius * self.turn
         self.straight_length = max(2.0 * self.radius * math.sin(min(self.turn, math.pi) / 2.0), chord)
         self.primitives = PRIMITIVES if self.reverses else PRIMITIVES[:3]
-        self._field_goal: tuple[int, int] | None = None
-        self._field: np.ndarray | None = None
-
-    # ------------------------------------------------------------------ conversions
-    def to_cells(self, poses: np.ndarray) -> np.ndarray:
-        """``(N, 3)`` metres and radians as the checker's cells (from the map's lower-left corner, v up)."""
-        out = np.empty_like(poses)
-        out[:, 0] = (poses[:, 0] - self.origin[0]) / self.res
-        out[:, 1] = (poses[:, 1] - self.origin[1]) / self.res
-        out[:, 2] = poses[:, 2]
-        return out
-
-    def bin_of(self, pose: tuple[float, float, float]) -> tuple[int, int, int]:
-        """``(row, col, heading bin)`` of a pose on the map."""
-        u = math.floor((pose[0] - self.origin[0]) / self.res)
-        up = math.floor((pose[1] - self.origin[1]) / self.res)
-        k = int(math.floor(pose[2] / self.bin_size + 0.5)) % self.bins
-        return (self.grid.rows - 1 - up, u, k)
-
-    def factor(self, pose: tuple[float, float, float]) -> float:
-        """The cell-cost factor of a step ending at ``pose`` (the checker's rule)."""
-        return float(cost_factor(self.tables, (pose[0] - self.origin[0]) / self.res,
-                                 (pose[1] - self.origin[1]) / self.res))
+        # Each primitive is cut into pieces at most one cell long, each checked by the footprint's step rule.
+        straight_pieces = max(1, math.ceil(self.straight_length / self.res - 1e-9))
+        arc_pieces = max(1, math.ceil(self.arc_length / self.res - 1e-9))
+        params = np.zeros(14)
+        params[P_RES], (params[P_OX], params[P_OY]), params[P_RADIUS] = self.res, self.origin, self.radius
+        params[P_BIN_SIZE] = self.bin_size
+        params[P_NON_STRAIGHT] = vehicle.non_straight_penalty
+        params[P_CHANGE] = vehicle.change_penalty
+        params[P_REVERSE] = vehicle.reverse_penalty
+        if self.tolerance is not None:
+            params[P_TOL_M], params[P_TOL_RAD] = self.tolerance
+        params[P_STRAIGHT], params[P_ARC] = self.straight_length, self.arc_length
+        params[P_STRAIGHT_STEP] = self.straight_length / straight_pieces
+        params[P_ARC_STEP] = self.arc_length / arc_pieces
+        ints = np.zeros(9, dtype=np.int64)
+        ints[I_ROWS], ints[I_COLS] = grid.shape
+        ints[I_BINS], ints[I_PRIMITIVES] = self.bins, len(self.primitives)
+        ints[I_STRAIGHT_PIECES], ints[I_ARC_PIECES] = straight_pieces, arc_pieces
+        ints[I_REVERSES] = 1 if self.reverses else 0
+        ints[I_TOLERANCE] = 0 if self.tolerance is None else 1
+        ints[I_MAX_EXPANSIONS] = -1 if self.max_expansions is None else min(self.max_expansions, 2**62)
+        params.setflags(write=False)
+        ints.setflags(write=False)
+        #: The search's numbers (``P_*`` slots) and whole numbers (``I_*``), as the compiled steps take them.
+        self.params, self.ints = params, ints
+        #: The most poses of one primitive, its start included.
+        self.primitive_rows = max(straight_pieces, arc_pieces) + 1
+        self._field_cache: tuple[tuple[int, int], np.ndarray] | None = None
 
     # ------------------------------------------------------------------ the hooks
+    def bin_of(self, pose: tuple[float, float, float]) -> tuple[int, int, int]:
+        """``(row, col, heading bin)`` of a pose on the map."""
+        return bin_of(pose[0], pose[1], pose[2], self.params, self.ints)
+
     def obstacle_field(self, goal_cell: tuple[int, int]) -> np.ndarray:
         """Metres from each cell to the goal's cell by king moves between free cells (cached per goal cell)."""
-        if self._field_goal != goal_cell:
-            from ..fields import distance_field
+        cached = self._field_cache  # one read: threads sharing the planner each get a field and its goal cell
+        if cached is not None and cached[0] == goal_cell:
+            return cached[1]
+        from ..fields import distance_field
 
-            plain = Grid(self.grid.blocked)
-            self._field = distance_field(plain, goal_cell, neighborhood=8, corner_cutting="never") * self.res
-            self._field_goal = goal_cell
-        return self._field  # type: ignore[return-value]
+        field = distance_field(Grid(self.grid.blocked), goal_cell, neighborhood=8, corner_cutting="never") * self.res
+        self._field_cache = (goal_cell, field)
+        return field
 
-    def curve_length(self, pose: tuple[float, float, float], goal: tuple[float, float, float]) -> float:
-        """The obstacle-free Reeds-Shepp (or Dubins) length in metres."""
-        core = rs_core.reeds_shepp_length if self.reverses else dubins_core.dubins_length
-        return float(core(pose, goal, self.radius))
+    @property
+    def _field(self) -> np.ndarray | None:
+        """The obstacle field of the last goal cell (None before the first query)."""
+        cached = self._field_cache
+        return None if cached is None else cached[1]
 
     def heuristic(self, pose: tuple[float, float, float], cell: tuple[int, int],
                   goal: tuple[float, float, float], field: np.ndarray) -> float:
         """``max(obstacle heuristic, curve length)`` in metres; ``inf`` when the goal's cell is out of reach."""
-        obstacle = field[cell]
-        if not math.isfinite(obstacle):
-            return math.inf
-        return max(float(obstacle), self.curve_length(pose, goal))
+        return heuristic(field, cell[0], cell[1], pose, goal, self.params, self.ints)
 
     def successors(self, pose: tuple[float, float, float]):
         """``(index, end pose, poses (k, 3), direction, length)`` of each free primitive from ``pose``.
@@ -171,76 +340,41 @@ class HybridAStar:
         ``poses`` are the primitive's poses after ``pose``, at most one cell apart; every step between
         them has passed the footprint's step rule.
         """
+        rows = self.primitive_rows
+        poses, cells, lengths = np.empty((rows, 3)), np.empty((rows, 3)), np.empty(rows)
         for index, (steering, direction) in enumerate(self.primitives):
-            length = self.straight_length if steering == 0 else self.arc_length
-            pieces = max(1, math.ceil(length / self.res - 1e-9))
-            step = length / pieces
-            poses = np.empty((pieces + 1, 3))
-            poses[0] = pose
-            for i in range(1, pieces + 1):
-                poses[i] = drive(pose, steering, direction * step * i, self.radius)
-            lengths = np.full(pieces, step / self.res)
-            if path_first_collision(self.tables, self.to_cells(poses), lengths) >= 0:
+            pieces = free_primitive(self.tables, self.params, self.ints, pose, index, poses, cells, lengths)
+            if pieces < 0:
                 continue
-            end = (float(poses[-1, 0]), float(poses[-1, 1]), float(poses[-1, 2]))
-            yield index, end, poses[1:], direction, length
+            end = (float(poses[pieces, 0]), float(poses[pieces, 1]), float(poses[pieces, 2]))
+            length = self.straight_length if steering == 0 else self.arc_length
+            yield index, end, poses[1:pieces + 1].copy(), direction, length
 
     def step_cost(self, index: int, parent_index: int, end: tuple[float, float, float], length: float) -> float:
         """Nav2's traversal cost of a primitive (module docstring, step 5)."""
-        steering, direction = self.primitives[index]
-        cost = length * self.factor(end)
-        vehicle = self.vehicle
-        if steering != 0:
-            change = parent_index >= 0 and parent_index != index
-            cost *= vehicle.non_straight_penalty + (vehicle.change_penalty if change else 0.0)
-        if direction < 0:
-            cost *= vehicle.reverse_penalty
-        return cost
+        return step_cost(self.tables, self.params, index, parent_index, end[0], end[1], length)
 
     def analytic_expansion(self, pose: tuple[float, float, float], goal: tuple[float, float, float],
                            parent_index: int):
         """The sampled curve from ``pose`` to ``goal`` when it is free: ``(poses, directions, length, cost)``.
 
-        ``poses`` excludes ``pose`` itself; ``directions[i]`` is the direction driven into ``poses[i]``
-        (a cusp's pose comes twice, as :mod:`gridnav.kinematic.curves` samples it). None when a step of
-        the curve collides.
+        ``poses`` excludes ``pose`` itself and ends on the goal pose; ``directions[i]`` is the direction
+        driven into ``poses[i]`` (a cusp's pose comes twice, as :mod:`gridnav.kinematic.curves` samples it).
+        None when a step of the curve collides.
         """
-        core = rs_core if self.reverses else dubins_core
-        path = core.reeds_shepp_path(pose, goal, self.radius) if self.reverses else \
-            core.dubins_path(pose, goal, self.radius)
-        poses, directions = core.sample(path, self.res)
-        if len(poses) == 1:  # a curve of no length (the goal is the pose, but for the last bits of its yaw):
-            poses, directions = np.vstack([poses, poses]), np.concatenate([directions, directions])  # end on it
-        if path_first_collision(self.tables, self.to_cells(poses), np.zeros(0)) >= 0:
+        poses, directions, length = curve_samples(pose, goal, self.params, self.ints)
+        free, cost = curve_cost(self.tables, self.params, poses, directions, goal, parent_index)
+        if not free:
             return None
-        poses[-1] = goal  # the curve's end lies within 1e-9 of it; the path ends on the goal itself
-        cost = 0.0
-        previous = parent_index
-        for i in range(1, len(poses)):
-            a, b = poses[i - 1], poses[i]
-            turn = _wrap(b[2] - a[2])
-            chord = math.hypot(b[0] - a[0], b[1] - a[1])
-            if chord == 0.0 and turn == 0.0:
-                continue  # a cusp's pose, twice
-            steering = 0 if abs(turn) < 1e-12 else (1 if turn * directions[i] > 0 else -1)
-            length = chord if steering == 0 else chord * (0.5 * abs(turn)) / math.sin(0.5 * abs(turn))
-            index = self.primitives.index((steering, int(directions[i])))
-            end = (float(b[0]), float(b[1]), float(b[2]))
-            cost += self.step_cost(index, previous, end, length)
-            previous = index
-        return poses[1:], directions[1:].astype(np.int8), _curve_length(path), cost
+        return poses[1:], directions[1:], length, cost
 
     def reached(self, pose: tuple[float, float, float], goal: tuple[float, float, float]) -> bool:
         """Whether ``pose`` is within ``goal_tolerance`` of the goal (never, without a tolerance)."""
-        if self.tolerance is None:
-            return False
-        metres, radians = self.tolerance
-        return math.hypot(pose[0] - goal[0], pose[1] - goal[1]) <= metres and abs(_wrap(pose[2] - goal[2])) <= radians
+        return self.tolerance is not None and bool(reached(pose[0], pose[1], pose[2], goal, self.params))
 
     # ------------------------------------------------------------------ the loop
     def search(self, start: tuple[float, float, float], goal: tuple[float, float, float], trace: bool):
         began = time.perf_counter()
-        rows, cols = self.grid.shape
         goal_bin = self.bin_of(goal)
         field = self.obstacle_field(goal_bin[:2])
         start_bin = self.bin_of(start)
@@ -330,7 +464,3 @@ class HybridAStar:
         return outcome(PlanStatus.FOUND, path, cost, expanded, visited, length=length,
                        extras={"directions": directions, "heading_bins": self.bins})
 
-
-def _curve_length(path: tuple) -> float:
-    """The length in metres of a compiled curve ``(word, lengths, q0, q1, radius)``."""
-    return float(sum(abs(s) for s in path[1]))
