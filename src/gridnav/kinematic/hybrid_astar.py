@@ -67,8 +67,8 @@ ANALYTIC_EXPANSION_RATIO = 3.5
 # The motion primitives in Nav2's order (HybridMotionTable): (steering, direction); steering +1 left,
 # 0 straight, -1 right; direction +1 forward, -1 reverse. Dubins uses the first three.
 PRIMITIVES = ((0, 1), (1, 1), (-1, 1), (0, -1), (1, -1), (-1, -1))
-_STEERING = np.array([s for s, _ in PRIMITIVES], dtype=np.int64)
-_DIRECTION = np.array([d for _, d in PRIMITIVES], dtype=np.int64)
+PRIMITIVE_STEERING = np.array([s for s, _ in PRIMITIVES], dtype=np.int64)
+PRIMITIVE_DIRECTION = np.array([d for _, d in PRIMITIVES], dtype=np.int64)
 
 _TWO_PI = 2.0 * math.pi
 
@@ -121,21 +121,21 @@ def bin_of(x, y, yaw, params, ints):
 def step_cost(tables, params, index, parent_index, x, y, length):
     """Nav2's traversal cost of primitive ``index`` (module docstring, step 5), ending at ``(x, y)``."""
     cost = length * cost_factor(tables, (x - params[P_OX]) / params[P_RES], (y - params[P_OY]) / params[P_RES])
-    if _STEERING[index] != 0:
+    if PRIMITIVE_STEERING[index] != 0:
         change = parent_index >= 0 and parent_index != index
         cost *= params[P_NON_STRAIGHT] + (params[P_CHANGE] if change else 0.0)
-    if _DIRECTION[index] < 0:
+    if PRIMITIVE_DIRECTION[index] < 0:
         cost *= params[P_REVERSE]
     return cost
 
 
 @njit(cache=True)
-def free_primitive(tables, params, ints, pose, index, poses, cells, lengths):
-    """Primitive ``index`` from ``pose``: its poses into ``poses[:pieces + 1]`` (``pose`` first, at most a cell
-    apart; their cells into ``cells``, the steps' lengths in cells into ``lengths``). Returns ``pieces`` when
-    every step passes the footprint's step rule, else -1."""
-    steering = _STEERING[index]
-    direction = _DIRECTION[index]
+def primitive_poses(params, ints, pose, index, poses, cells, lengths):
+    """Primitive ``index`` from ``pose``: its ``pieces + 1`` poses (``pose`` first, the pieces equal and at
+    most a cell long) into ``poses``, their cells into ``cells`` and the pieces' lengths in cells into
+    ``lengths``; returns ``pieces``."""
+    steering = PRIMITIVE_STEERING[index]
+    direction = PRIMITIVE_DIRECTION[index]
     if steering == 0:
         pieces, step = ints[I_STRAIGHT_PIECES], params[P_STRAIGHT_STEP]
     else:
@@ -149,6 +149,14 @@ def free_primitive(tables, params, ints, pose, index, poses, cells, lengths):
             lengths[i - 1] = step / res
         poses[i, 0], poses[i, 1], poses[i, 2] = x, y, yaw
         cells[i, 0], cells[i, 1], cells[i, 2] = (x - ox) / res, (y - oy) / res, yaw
+    return pieces
+
+
+@njit(cache=True)
+def free_primitive(tables, params, ints, pose, index, poses, cells, lengths):
+    """:func:`primitive_poses`, then the footprint's step rule on each piece: ``pieces`` when every piece is
+    free, else -1."""
+    pieces = primitive_poses(params, ints, pose, index, poses, cells, lengths)
     if path_first_collision(tables, cells[:pieces + 1], lengths[:pieces]) >= 0:
         return -1
     return pieces
