@@ -11,6 +11,7 @@ consecutive poses alone: curvature at most 1 / R, never sideways, forward only f
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -22,15 +23,30 @@ INTERPOLATED = 10  # poses checked inside each step, besides its two ends
 
 
 def blocked_squares(blocked: np.ndarray, resolution: float, origin) -> shapely.Geometry:
-    """The union of the blocked cells' closed squares and everything outside the map, in metres."""
-    rows, cols = blocked.shape
+    """The union of the blocked cells' closed squares and everything outside the map, in metres (one
+    rectangle per run of blocked cells along a row: the same union, far fewer shapes; kept per map)."""
+    blocked = np.asarray(blocked, dtype=bool)
+    return _walls(blocked.tobytes(), blocked.shape, float(resolution), tuple(float(v) for v in origin))
+
+
+@functools.lru_cache(maxsize=8)
+def _walls(data: bytes, shape: tuple[int, int], resolution: float, origin: tuple[float, float]) -> shapely.Geometry:
+    blocked = np.frombuffer(data, dtype=bool).reshape(shape)
+    rows, cols = shape
     ox, oy = origin
-    squares = [box(ox + c * resolution, oy + (rows - 1 - r) * resolution,
-                   ox + (c + 1) * resolution, oy + (rows - r) * resolution) for r, c in np.argwhere(blocked)]
+    pieces = []
+    for r in range(rows):
+        line = np.concatenate([[False], blocked[r], [False]])
+        edges = np.flatnonzero(line[1:] != line[:-1])  # run c0..c1-1 from each rising edge c0 to its falling c1
+        for c0, c1 in zip(edges[::2], edges[1::2]):
+            pieces.append(box(ox + c0 * resolution, oy + (rows - 1 - r) * resolution,
+                              ox + c1 * resolution, oy + (rows - r) * resolution))
     far = 1e3 * (rows + cols) * resolution
     outside = box(ox - far, oy - far, ox + cols * resolution + far, oy + rows * resolution + far).difference(
         box(ox, oy, ox + cols * resolution, oy + rows * resolution))
-    return shapely.union_all([outside, *squares])
+    walls = shapely.union_all([outside, *pieces])
+    shapely.prepare(walls)
+    return walls
 
 
 def body(vehicle, pose) -> shapely.Geometry:
@@ -86,7 +102,6 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
     if not vehicle.reverses:
         assert (directions == 1).all()
     walls = blocked_squares(grid.blocked, res, origin)
-    shapely.prepare(walls)
     length = 0.0
     R = vehicle.min_turning_radius
     for i, pose in enumerate(poses):

@@ -49,7 +49,9 @@ def cases() -> list[tuple[str, str]]:
 
 
 # Checks for state spaces other than cells and grid corners: a space registered by a plug-in (or a
-# test) brings its own problems and oracle here, name -> (problems strategy, check function).
+# test) brings its own problems and oracle here, name -> (problems strategy, check function), optionally
+# followed by a problem that has a path (for the deliberate bugs), and a strategy of problems and a check
+# for its kernels against their references.
 SPACE_CHECKS: dict = {}
 
 
@@ -57,7 +59,8 @@ def _register_pose_checks() -> None:
     """The pose space's problems and its independent validator (tests/test_hybrid_astar.py, shapely)."""
     import test_hybrid_astar as poses
 
-    SPACE_CHECKS["poses"] = (poses.conformance_problems, poses.check_pose_conformance, poses.SAMPLE_PROBLEM)
+    SPACE_CHECKS["poses"] = (poses.conformance_problems, poses.check_pose_conformance, poses.SAMPLE_PROBLEM,
+                             poses.kernel_problems, poses.check_pose_kernel_matches_reference)
 
 
 _register_pose_checks()
@@ -188,7 +191,16 @@ def check_conformance(spec: AlgorithmSpec, backend: str, problem) -> gridnav.Pla
     return result
 
 
+def kernel_problems(spec: AlgorithmSpec):
+    """A random problem for comparing ``spec``'s kernel with its reference (a space's own, when it brings them)."""
+    checks = SPACE_CHECKS.get(spec.spaces[0], ())
+    return checks[3](spec) if len(checks) > 4 else problems(spec)
+
+
 def check_kernel_matches_reference(problem) -> None:
+    checks = SPACE_CHECKS.get(resolve(**problem[-1])[0].space_name(resolve(**problem[-1])[1]), ())
+    if len(checks) > 4:
+        return checks[4](problem)
     blocked, cost, start, goal, options = problem
     grid = gridnav.Grid(blocked, cost)
     for trace in (False, True):
@@ -262,7 +274,7 @@ def test_every_kernel_matches_its_reference(name):
     spec = ALGORITHMS[name]
 
     @settings(max_examples=150)
-    @given(problems(spec))
+    @given(kernel_problems(spec))
     def run(problem):
         check_kernel_matches_reference(problem)
 
@@ -410,11 +422,12 @@ def test_the_conformance_checks_catch_a_wrong_algorithm(toy):
 
 # ------------------------------------------------ the checks catch a deliberate bug in every algorithm
 def changed(result, **fields):
-    """An engine's result with some of its fields replaced (the length is measured again from the path)."""
+    """An engine's result with some of its fields replaced (the length is measured again from a new path)."""
     values = {"path": result.path, "cost": result.cost, "expanded": result.expanded, "visited": result.visited,
               "trace": result.trace, "extras": result.extras} | fields
+    length = None if "path" in fields else result.length  # a pose path's length is along its arcs
     return outcome(fields.get("status", result.status), values["path"], values["cost"], values["expanded"],
-                   values["visited"], values["trace"], None, values["extras"])
+                   values["visited"], values["trace"], length, values["extras"])
 
 
 def _detour(result, grid):
@@ -509,12 +522,17 @@ def test_the_kernel_check_catches_a_kernel_that_differs_from_its_reference(name,
     blocked = np.zeros((5, 5), dtype=bool)
     problem = (blocked, None, (0, 0), (4, 4), {"algorithm": name, "neighborhood": spec.neighborhoods[-1],
                                                "corner_cutting": spec.corner_rules[0]})
+    checks = SPACE_CHECKS.get(spec.spaces[0], ())
+    if len(checks) > 2:  # a space with its own problems brings one that has a path
+        problem = checks[2]
     check_kernel_matches_reference(problem)
     honest = cls.search
 
     def buggy(self, start, goal, trace=False):
         result = honest(self, start, goal, trace)
-        return changed(result, expanded=result.expanded - 1)
+        if result.expanded > 1:
+            return changed(result, expanded=result.expanded - 1)
+        return changed(result, visited=result.visited + 1)  # one expansion: one bin more than it reached
 
     monkeypatch.setattr(cls, "search", buggy)
     check_conformance(spec, "numba", problem)  # still within its promises ...

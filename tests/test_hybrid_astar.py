@@ -307,3 +307,132 @@ def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_
     result = gridnav.plan(grid, start, goal, algorithm="hybrid_astar", vehicle=vehicle)
     assert result.found and result.path.tolist() == [list(start), list(goal)]
     check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal)
+
+
+# ---------------------------------------------------------------- the compiled engine against the reference
+DISC = gridnav.Vehicle(radius=0.09, min_turning_radius=0.3, motion="reeds_shepp")
+DUBINS_DISC = gridnav.Vehicle(radius=0.09, min_turning_radius=0.3, motion="dubins")
+
+
+def jit_disabled() -> bool:
+    from numba import config
+
+    return bool(config.DISABLE_JIT)
+
+
+@st.composite
+def kernel_problems(draw, spec):
+    """The conformance suite's problems with any vehicle (polygon or disc, Reeds-Shepp or Dubins), a goal
+    tolerance or none, and a limit on expansions from none to one (interpreted kernels: a few hundred)."""
+    grid, _, start, goal = draw(pose_problems())
+    vehicle = draw(st.sampled_from([CAR, DUBINS_CAR, DISC, DUBINS_DISC]))
+    options = {"algorithm": spec.name, "vehicle": vehicle,
+               "max_expansions": draw(st.sampled_from([300 if jit_disabled() else LIMIT, 40, 1, 0]))}
+    tolerance = draw(st.sampled_from([None, None, (0.1, 0.3), (0.5, math.pi)]))
+    if tolerance is not None:
+        options["goal_tolerance"] = tolerance
+    if draw(st.booleans()):
+        options["heading_bins"] = draw(st.sampled_from([16, 72]))
+    return grid, start, goal, options
+
+
+def check_pose_kernel_matches_reference(problem) -> None:
+    """The compiled engine's result is the reference's: status, counts, every pose and direction to the
+    last bit, cost and length; and its path passes the validator."""
+    grid, start, goal, options = problem
+    ox, oy = grid.origin or (0.0, 0.0)
+    if not (ox <= goal[0] < ox + grid.cols * grid.resolution and oy <= goal[1] < oy + grid.rows * grid.resolution):
+        return
+    fast = gridnav.plan(grid, start, goal, backend="numba", **options)
+    slow = gridnav.plan(grid, start, goal, backend="python", **options)
+    assert (fast.backend, slow.backend) == ("numba", "python")
+    assert (fast.status, fast.expanded, fast.visited) == (slow.status, slow.expanded, slow.visited)
+    assert fast.path.tolist() == slow.path.tolist()
+    if slow:
+        assert (fast.cost, fast.length) == (slow.cost, slow.length)
+        assert fast.extras["directions"].tolist() == slow.extras["directions"].tolist()
+        assert fast.extras["heading_bins"] == slow.extras["heading_bins"]
+        if free(grid, options["vehicle"], start) and free(grid, options["vehicle"], goal):
+            check_pose_path(grid, options["vehicle"], fast.path, fast.extras["directions"], start, goal,
+                            options.get("goal_tolerance"))
+
+
+TURTLEBOT_CAR = gridnav.Vehicle(footprint=[(-0.25, -0.15), (0.25, -0.15), (0.25, 0.15), (-0.25, 0.15)],
+                                min_turning_radius=0.5, motion="reeds_shepp")
+
+
+def free_pose_pairs(grid, vehicle, count, seed, least=2.0, most=10.0):
+    """Random pose pairs ``least``..``most`` metres apart whose footprints the validator finds free."""
+    rng = np.random.default_rng(seed)
+    ox, oy = grid.origin
+    width, height = grid.cols * grid.resolution, grid.rows * grid.resolution
+    pairs = []
+    while len(pairs) < count:
+        a = (ox + rng.uniform(0, width), oy + rng.uniform(0, height), rng.uniform(-math.pi, math.pi))
+        b = (ox + rng.uniform(0, width), oy + rng.uniform(0, height), rng.uniform(-math.pi, math.pi))
+        if least <= math.dist(a[:2], b[:2]) <= most and free(grid, vehicle, a) and free(grid, vehicle, b):
+            pairs.append((a, b))
+    return pairs
+
+
+@pytest.mark.kernel
+@pytest.mark.parametrize("vehicle", [
+    TURTLEBOT_CAR,
+    gridnav.Vehicle(footprint=TURTLEBOT_CAR.footprint, min_turning_radius=0.5, motion="dubins"),
+    gridnav.Vehicle(radius=0.2, min_turning_radius=0.5, motion="reeds_shepp"),
+], ids=["reeds_shepp", "dubins", "disc"])
+def test_the_kernel_is_the_reference_on_the_turtlebot3_world_map(vehicle):
+    """The shipped ROS map (its unknown cells blocked), pose pairs 2 to 10 m apart: the same search to the
+    last bit, with and without a goal tolerance; every path the kernel finds passes the validator."""
+    grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+    count, limit = (2, 200) if jit_disabled() else (5, 4000)
+    found = 0
+    for i, (start, goal) in enumerate(free_pose_pairs(grid, vehicle, count, seed=3)):
+        options = {"algorithm": "hybrid_astar", "vehicle": vehicle, "max_expansions": limit}
+        if i % 2:
+            options["goal_tolerance"] = (0.2, 0.4)
+        check_pose_kernel_matches_reference((grid, start, goal, options))
+        found += gridnav.plan(grid, start, goal, **options).found
+    assert found >= 1 or jit_disabled()  # the searches reach the goal, not just agree on failing
+
+
+@pytest.mark.kernel
+def test_a_planner_on_the_kernel_reuses_its_workspace_and_field_and_agrees_query_after_query():
+    """Queries on one Planner share a workspace (nodes of the last query left behind in it) and the
+    obstacle field of a goal cell: each answer is still the reference's, and a fresh planner's."""
+    grid = door_map()
+    fast = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=2000, backend="numba")
+    slow = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=2000, backend="python")
+    queries = [((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0)), ((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0)),
+               ((-0.6, 2.9, 2.0), (1.6, 3.1, -2.5)), ((1.5, 2.5, math.pi), (-0.5, 3.0, 0.0)),
+               ((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0))]
+    for start, goal in queries:
+        a, b = fast.plan(start, goal), slow.plan(start, goal)
+        assert (a.status, a.expanded, a.visited, a.cost) == (b.status, b.expanded, b.visited, b.cost)
+        assert a.path.tolist() == b.path.tolist() and a.found
+    assert fast._impl.workspace_count == 1
+
+
+@pytest.mark.kernel
+def test_the_kernel_grows_its_node_arrays_and_heap_and_resumes_on_a_time_limit(monkeypatch):
+    """Arrays far too small to start with, and the clock read after every expansion: the same answer."""
+    from gridnav.kinematic import hybrid_astar_kernel as kernel
+
+    grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+    (start, goal), = free_pose_pairs(grid, TURTLEBOT_CAR, 1, seed=11, least=3.0)
+    limit = 150 if jit_disabled() else 3000
+    options = {"algorithm": "hybrid_astar", "vehicle": TURTLEBOT_CAR, "max_expansions": limit}
+    expected = gridnav.plan(grid, start, goal, backend="python", **options)
+    assert expected.expanded > 20
+    monkeypatch.setattr(kernel, "INITIAL_NODES", 8)
+    monkeypatch.setattr(kernel, "CHUNK_EXPANSIONS", 1)
+    result = gridnav.plan(grid, start, goal, backend="numba", time_limit_s=1e9, **options)
+    assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded, expected.visited)
+    assert result.path.tolist() == expected.path.tolist() and result.cost == expected.cost
+    stopped = gridnav.plan(grid, start, goal, backend="numba", time_limit_s=0.0, **options)
+    assert stopped.status is PlanStatus.LIMIT_REACHED and stopped.expanded == 0 and stopped.visited == 1
+
+
+def test_backend_auto_runs_the_kernel_where_numba_imports():
+    result = gridnav.plan(door_map(), (-0.5, 3.0, 0.0), (1.5, 3.0, 0.0), algorithm="hybrid_astar", vehicle=CAR)
+    assert result.backend == "numba" and result.found

@@ -180,7 +180,11 @@ def _engine_facts() -> dict[str, Any]:
     facts["numba"] = f"{numba.__version__}{imported}{disabled}"
     from ..errors import InvalidRequestError
 
+    from ..kinematic.vehicle import Vehicle
+
     tiny = Grid(np.zeros((1, 1), dtype=bool))
+    # A pose search needs a map in metres and a vehicle: any will do to load its kernel.
+    tiny_poses = (Grid(np.zeros((1, 1), dtype=bool), resolution=1.0), {"vehicle": Vehicle(radius=0.1)})
     load: dict[str, str] = {}
     folders: set[str] = set()
     for name, spec in ALGORITHMS.items():
@@ -188,7 +192,8 @@ def _engine_facts() -> dict[str, Any]:
             load[name] = "no compiled kernel (runs on the python reference engine)"
             continue
         try:
-            planner = Planner(tiny, algorithm=name, backend="numba")
+            grid, options = tiny_poses if "poses" in spec.spaces else (tiny, {})
+            planner = Planner(grid, algorithm=name, backend="numba", **options)
         except InvalidRequestError as err:
             load[name] = f"not loaded: {err}"
             continue
