@@ -20,7 +20,7 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
-	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py tests/test_jps.py tests/test_replanning.py tests/test_any_angle.py tests/test_clearance.py tests/test_curves.py tests/test_footprint.py
+	NUMBA_DISABLE_JIT=1 $(BIN)/python -m pytest -q -m kernel -p no:cacheprovider tests/test_numba_engine.py tests/test_conformance.py tests/test_fields.py tests/test_several_ends.py tests/test_jps.py tests/test_replanning.py tests/test_any_angle.py tests/test_clearance.py tests/test_curves.py tests/test_footprint.py tests/test_hybrid_astar.py
 
 # Peers of the benchmark (bench extra); run by hand, results in bench/results/.
 bench: $(STAMP)

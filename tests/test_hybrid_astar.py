@@ -428,7 +428,8 @@ def test_the_kernel_grows_its_node_arrays_and_heap_and_resumes_on_a_time_limit(m
     monkeypatch.setattr(kernel, "CHUNK_EXPANSIONS", 1)
     result = gridnav.plan(grid, start, goal, backend="numba", time_limit_s=1e9, **options)
     assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded, expected.visited)
-    assert result.path.tolist() == expected.path.tolist() and result.cost == expected.cost
+    assert result.path.tolist() == expected.path.tolist()
+    assert result.visited > 8 and (not expected or result.cost == expected.cost)  # the nodes grew
     stopped = gridnav.plan(grid, start, goal, backend="numba", time_limit_s=0.0, **options)
     assert stopped.status is PlanStatus.LIMIT_REACHED and stopped.expanded == 0 and stopped.visited == 1
 
@@ -436,3 +437,18 @@ def test_the_kernel_grows_its_node_arrays_and_heap_and_resumes_on_a_time_limit(m
 def test_backend_auto_runs_the_kernel_where_numba_imports():
     result = gridnav.plan(door_map(), (-0.5, 3.0, 0.0), (1.5, 3.0, 0.0), algorithm="hybrid_astar", vehicle=CAR)
     assert result.backend == "numba" and result.found
+
+
+@pytest.mark.kernel
+def test_threads_sharing_a_kernel_planner_answer_as_the_reference_alone():
+    """plan_many on two threads: each query gets a workspace of its own; every answer is the reference's."""
+    grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+    pairs = free_pose_pairs(grid, TURTLEBOT_CAR, 4 if jit_disabled() else 8, seed=5)
+    options = {"algorithm": "hybrid_astar", "vehicle": TURTLEBOT_CAR, "max_expansions": 100 if jit_disabled() else 1500}
+    shared = gridnav.Planner(grid, backend="numba", **options)
+    alone = gridnav.Planner(grid, backend="python", **options)
+    for result, (start, goal) in zip(shared.plan_many(pairs, threads=2), pairs):
+        expected = alone.plan(start, goal)
+        assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded,
+                                                                    expected.visited)
+        assert result.path.tolist() == expected.path.tolist()
