@@ -56,6 +56,33 @@ assert result.backend == {backend!r}
 print(done - began, done - loaded, result.setup_s, result.time_s, result.status.value)
 """
 
+# The same first plan, its parts paid one at a time before the Planner (which then pays only its own).
+_STAGES = """
+import time
+import gridnav
+grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+car = gridnav.Vehicle(footprint={footprint!r}, min_turning_radius={radius}, motion="reeds_shepp")
+t = [time.perf_counter()]
+import numba
+t.append(time.perf_counter())
+from scipy import ndimage
+t.append(time.perf_counter())
+from gridnav.kinematic.footprint import shared_checker
+shared_checker(grid, car, {bins})
+t.append(time.perf_counter())
+from gridnav.fields import distance_field
+distance_field(gridnav.Grid(grid.blocked[:0 + 2, :2] & False), (0, 0), neighborhood=8, corner_cutting="never")
+t.append(time.perf_counter())
+planner = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=car, heading_bins={bins})
+t.append(time.perf_counter())
+result = planner.plan({start!r}, {goal!r})
+t.append(time.perf_counter())
+print(*[b - a for a, b in zip(t, t[1:])])
+"""
+STAGES = ("importing numba", "importing scipy.ndimage", "the footprint tables (numba's first load)",
+          "loading the distance-field kernel (a field on a tiny map)", "Planner: loading the Hybrid A* kernel",
+          "the plan (the obstacle field and the search)")
+
 
 def pose_pairs(grid, vehicle, count, seed):
     checker = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=vehicle, backend="python").space
@@ -107,14 +134,22 @@ def run(args) -> dict:
                   f"{records[-1]['numba_ms']:.1f}", flush=True)
     start, goal = pairs[0]
     fresh = []
+    for backend in ("numba", "python"):  # one unrecorded run each: numba's cache holds every signature
+        code = _FRESH.format(footprint=FOOTPRINT, radius=RADIUS, bins=BINS, start=start, goal=goal, backend=backend)
+        subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     for i in range(2 * args.fresh):  # the two engines in turn
         backend = ("numba", "python")[i % 2]
         code = _FRESH.format(footprint=FOOTPRINT, radius=RADIUS, bins=BINS, start=start, goal=goal, backend=backend)
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
         fresh.append({"backend": backend, "total_s": float(out[0]), "planner_and_plan_s": float(out[1]),
                       "setup_s": float(out[2]), "time_s": float(out[3]), "status": out[4]})
+    stages = []
+    for _ in range(args.fresh):
+        code = _STAGES.format(footprint=FOOTPRINT, radius=RADIUS, bins=BINS, start=start, goal=goal)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+        stages.append([float(v) for v in out])
     meta["load_average_end"] = list(os.getloadavg())
-    return {"machine": meta, "queries": records, "fresh_process": fresh,
+    return {"machine": meta, "queries": records, "fresh_process": fresh, "fresh_stages_s": stages,
             "settings": {"queries": args.queries, "rounds": args.rounds, "max_expansions": args.max_expansions,
                          "seed": args.seed, "footprint": FOOTPRINT, "radius": RADIUS, "heading_bins": BINS}}
 
@@ -161,6 +196,11 @@ def markdown(data: dict) -> str:
                 f"alone {min(plan):.2f}-{max(plan):.2f} s (median {statistics.median(plan):.2f}), of which `setup_s` "
                 f"{statistics.median(f['setup_s'] for f in fresh):.2f} s and the search (`time_s`, the obstacle field "
                 f"included) {statistics.median(f['time_s'] for f in fresh) * 1e3:.1f} ms."]
+    stages = data.get("fresh_stages_s")
+    if stages:
+        parts = [f"{name} {statistics.median(run[i] for run in stages) * 1e3:.0f} ms" for i, name in enumerate(STAGES)]
+        out += ["", f"Where the kernel's first plan goes (medians of {len(stages)} fresh processes, each part paid "
+                f"before the next): " + "; ".join(parts) + "."]
     return "\n".join(out) + "\n"
 
 

@@ -38,6 +38,10 @@ autonomous driving" (STAIR 2008), with the knobs of Nav2's Smac Hybrid-A* planne
 The loop is written as a class with hooks (:meth:`HybridAStar.successors`,
 :meth:`HybridAStar.heuristic`, :meth:`HybridAStar.analytic_expansion`) so that it can move onto the
 shared best-first frame of :mod:`gridnav.search` once that frame takes states other than cells.
+The loop is Python; the steps it calls (a primitive's poses and check, a bin, a cost, the heuristic,
+the analytic curve, its check and cost) are the compiled functions of this module, which the compiled
+engine (:mod:`gridnav.kinematic.hybrid_astar_kernel`, ``backend="numba"``) calls too: both engines compute
+every pose and cost with the same floating-point operations and return the same result to the last bit.
 """
 
 from __future__ import annotations
