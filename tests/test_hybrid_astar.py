@@ -452,3 +452,37 @@ def test_threads_sharing_a_kernel_planner_answer_as_the_reference_alone():
         assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded,
                                                                     expected.visited)
         assert result.path.tolist() == expected.path.tolist()
+
+
+def test_a_query_never_takes_the_obstacle_field_of_another_goal_cell_when_queries_interleave():
+    """Threads share a planner's cached obstacle field. One query stores the field of its goal cell and,
+    before it reads it back, another plans to another goal cell: each must still search with its own
+    goal's field, and the cache must still pair a field with its goal cell (the cache once held the
+    field and its goal cell in two attributes, so the first query took the second's field, and kept
+    giving it to later queries of its goal)."""
+    from gridnav.kinematic.hybrid_astar import HybridAStar
+    from gridnav.registry import resolve
+
+    grid = door_map()
+    _, options = resolve(algorithm="hybrid_astar", vehicle=CAR, max_expansions=3000)
+    start, goal, other = (1.5, 2.4, math.pi / 2), (-0.5, 3.0, math.pi), (1.2, 3.5, 0.0)
+
+    class Interleaved(HybridAStar):
+        armed = False
+
+        def __setattr__(self, name, value):
+            object.__setattr__(self, name, value)
+            if name.startswith("_field") and type(self).armed:
+                type(self).armed = False  # once: the other query runs between the store and the read
+                self.search(start, other, False)
+
+    expected = HybridAStar(grid, options).search(start, goal, False)
+    assert expected.found and expected.expanded > 1
+    planner = Interleaved(grid, options)
+    Interleaved.armed = True
+    for _ in range(2):  # the query that was interleaved, then one that reads the cache it left
+        result = planner.search(start, goal, False)
+        assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded,
+                                                                    expected.visited)
+        assert result.path.tolist() == expected.path.tolist()
+    assert not Interleaved.armed
