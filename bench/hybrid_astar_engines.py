@@ -183,16 +183,18 @@ def markdown(data: dict) -> str:
     if busy:
         per = [(r["python_ms"] / r["expanded"], r["numba_ms"] / r["expanded"]) for r in busy]
         out += ["", f"Per expansion, over the {len(busy)} queries of at least 100 expansions (median): reference "
-                f"{1e3 * statistics.median(p for p, _ in per):.0f} us, kernel {1e3 * statistics.median(n for _, n in per):.0f} us."]
+                f"{1e3 * statistics.median(p for p, _ in per):.0f} us, kernel "
+                f"{1e3 * statistics.median(n for _, n in per):.0f} us."]
     for backend, name in (("numba", "the kernel"), ("python", "the reference")):
         fresh = [f for f in data["fresh_process"] if f["backend"] == backend]
         if not fresh:
             continue
         total = [f["total_s"] for f in fresh]
         plan = [f["planner_and_plan_s"] for f in fresh]
-        out += ["", f"First plan of a fresh process on {name} (`backend={backend!r}`), numba's cache warm ({len(fresh)} "
-                f"runs, the first query above, Reeds-Shepp): `import gridnav` to the result "
-                f"{min(total):.2f}-{max(total):.2f} s (median {statistics.median(total):.2f}); `Planner(...).plan(...)` "
+        out += ["", f"First plan of a fresh process on {name} (`backend={backend!r}`), numba's cache warm "
+                f"({len(fresh)} runs, the first query above, Reeds-Shepp): `import gridnav` to the result "
+                f"{min(total):.2f}-{max(total):.2f} s (median {statistics.median(total):.2f}); "
+                f"`Planner(...).plan(...)` "
                 f"alone {min(plan):.2f}-{max(plan):.2f} s (median {statistics.median(plan):.2f}), of which `setup_s` "
                 f"{statistics.median(f['setup_s'] for f in fresh):.2f} s and the search (`time_s`, the obstacle field "
                 f"included) {statistics.median(f['time_s'] for f in fresh) * 1e3:.1f} ms."]

@@ -378,8 +378,8 @@ register_algorithm(AlgorithmSpec(
 register_algorithm(AlgorithmSpec(
     "hybrid_astar", "Hybrid A*: poses of a car-like vehicle (footprint, turning radius, reverse or not), "
     "binned by cell and heading, ending on an exact Reeds-Shepp or Dubins curve (drivable, not optimal)",
-    reference="gridnav.kinematic.hybrid_astar:HybridAStar", kernel="gridnav.kinematic.hybrid_astar_kernel:HybridAStarKernel",
-    spaces=("poses",), reads=("kinematic",),
+    reference="gridnav.kinematic.hybrid_astar:HybridAStar",
+    kernel="gridnav.kinematic.hybrid_astar_kernel:HybridAStarKernel", spaces=("poses",), reads=("kinematic",),
     neighborhoods=(8,), corner_rules=("never",), path_kind="poses", optimality="none", trace=False,
     kernel_trace=False,
     notes="a trace's events are (row, col) cells and a pose search's states are (row, col, heading bin): "

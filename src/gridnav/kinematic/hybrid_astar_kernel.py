@@ -189,7 +189,8 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
                 slot = -1
             if (slot >= 0 and nodes_i[slot, N_CLOSED] != 0) or child == b:
                 continue
-            new_g = g + step_cost(tables, params, p, move, end[0], end[1], params[P_STRAIGHT if PRIMITIVE_STEERING[p] == 0 else P_ARC])
+            length = params[P_STRAIGHT if PRIMITIVE_STEERING[p] == 0 else P_ARC]
+            new_g = g + step_cost(tables, params, p, move, end[0], end[1], length)
             if new_g >= (nodes_f[slot, N_G] if slot >= 0 else math.inf):
                 continue
             h_child = heuristic(field, cr, cc, end, goal, params, ints)
@@ -201,7 +202,8 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
                 index[child] = slot
                 nodes_i[slot, N_BIN], nodes_i[slot, N_CLOSED] = child, 0
             nodes_i[slot, N_PARENT], nodes_i[slot, N_MOVE] = node, p
-            nodes_f[slot, N_G], nodes_f[slot, N_X], nodes_f[slot, N_Y], nodes_f[slot, N_YAW] = new_g, end[0], end[1], end[2]
+            nodes_f[slot, N_G] = new_g
+            nodes_f[slot, N_X], nodes_f[slot, N_Y], nodes_f[slot, N_YAW] = end
             ol = ol_push(heap, pos, ol, counter, _key(new_g + h_child, keys_f, keys_i), _key(h_child, keys_f, keys_i),
                          slot)
             counter += 1
