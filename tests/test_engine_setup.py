@@ -126,8 +126,17 @@ def test_a_search_after_setup_still_equals_the_reference():
     blocked = rng.random((30, 40)) < 0.3
     blocked[0, 0] = blocked[-1, -1] = False
     grid = gridnav.Grid(blocked)
+    # A pose search: a wall with a door near its bottom end (0.1 m cells), a small disc driving through it.
+    wall = np.zeros((30, 40), dtype=bool)
+    wall[:, 20] = True
+    wall[25:28, 20] = False
+    poses = (gridnav.Grid(wall, resolution=0.1), (0.5, 1.5, 0.0), (3.5, 1.5, 0.0),
+             {"vehicle": gridnav.Vehicle(radius=0.04, min_turning_radius=0.3), "max_expansions": 3000})
     for algorithm in [name for name, spec in gridnav.ALGORITHMS.items() if spec.kernel is not None]:
-        fast = gridnav.Planner(grid, algorithm=algorithm, backend="numba").plan((0, 0), (29, 39))
-        slow = gridnav.Planner(grid, algorithm=algorithm, backend="python").plan((0, 0), (29, 39))
+        on, start, goal, options = poses if "poses" in gridnav.ALGORITHMS[algorithm].spaces else \
+            (grid, (0, 0), (29, 39), {})
+        fast = gridnav.Planner(on, algorithm=algorithm, backend="numba", **options).plan(start, goal)
+        slow = gridnav.Planner(on, algorithm=algorithm, backend="python", **options).plan(start, goal)
         assert (fast.status, fast.path.tolist(), fast.expanded, fast.visited) == (
             slow.status, slow.path.tolist(), slow.expanded, slow.visited), algorithm
+        assert fast.found, algorithm
