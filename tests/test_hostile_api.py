@@ -156,6 +156,8 @@ def test_int64_cell_indices_give_the_same_answers(monkeypatch, algorithm):
         pytest.skip(f"{algorithm} has no compiled kernel")
     if spec.stateful:
         pytest.skip(f"{algorithm}'s kernel keeps its own arrays, not a KernelSearch workspace whose index type this forces")
+    if "cells" not in spec.spaces:
+        pytest.skip(f"{algorithm}'s kernel keeps a per-bin index of its own (tests/test_hybrid_astar.py forces it to int64)")
     monkeypatch.setattr(numba_engine, "INT32_CELLS", 0)
     rng = np.random.default_rng(11)
     for trial in range(12):

@@ -486,3 +486,20 @@ def test_a_query_never_takes_the_obstacle_field_of_another_goal_cell_when_querie
                                                                     expected.visited)
         assert result.path.tolist() == expected.path.tolist()
     assert not Interleaved.armed
+
+
+@pytest.mark.kernel
+def test_an_int64_bin_index_gives_the_same_answers(monkeypatch):
+    """Maps of more than 2**31 - 1 bins (cells times heading bins) index their nodes with int64; forced here."""
+    from gridnav.kinematic import hybrid_astar_kernel as kernel
+
+    monkeypatch.setattr(kernel, "INT32_BINS", 0)
+    grid = door_map()
+    fast = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=2000, backend="numba")
+    slow = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=2000, backend="python")
+    assert fast._impl.workspace.index.dtype == np.int64
+    for start, goal in [((1.5, 2.4, math.pi / 2), (-0.5, 3.0, math.pi)), ((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0))]:
+        a, b = fast.plan(start, goal), slow.plan(start, goal)
+        assert (a.status, a.expanded, a.visited, a.path.tolist()) == (b.status, b.expanded, b.visited,
+                                                                      b.path.tolist())
+        assert a.found and a.cost == b.cost

@@ -58,6 +58,9 @@ __all__ = ["HybridAStarKernel", "hybrid_astar_search", "hybrid_astar_path", "CHU
 CHUNK_EXPANSIONS = 256
 # Rows of the node arrays and of the heap as first made; both double when an expansion might not fit.
 INITIAL_NODES = 4096
+# Bins whose node an int32 index can name; on a map with more bins (the map's cells times the heading
+# bins) the per-bin index is int64.
+INT32_BINS = 2**31 - 1
 
 # Columns of the node arrays: int64 (bin, parent node, primitive, closed) and float64 (g, x, y, yaw).
 N_BIN, N_PARENT, N_MOVE, N_CLOSED = range(4)
@@ -343,7 +346,7 @@ class HybridAStarKernel(HybridAStar, _WorkspacePool):
         super().__init__(grid, options)
         rows, cols = grid.shape
         self._bins = rows * cols * self.bins
-        self._index_dtype = np.int32 if self._bins < 2**31 else np.int64
+        self._index_dtype = np.int32 if self._bins <= INT32_BINS else np.int64
         itemsize = np.dtype(self._index_dtype).itemsize
         check_fits(f"a Hybrid A* workspace for the {rows}x{cols} grid and {self.bins} heading bins "
                    f"({itemsize} bytes per bin)", self._bins * itemsize + INITIAL_NODES * 96,
