@@ -243,7 +243,7 @@ def test_info_engine_reports_every_algorithm(capsys):
     assert code == 0 and facts["backends"] == "python, numba"
     assert set(facts["load"]) == set(gridnav.ALGORITHMS)
     for name, line in facts["load"].items():
-        if gridnav.ALGORITHMS[name].kernel is None:  # a reference-only algorithm (hybrid_astar) says so
+        if gridnav.ALGORITHMS[name].kernel is None:  # a reference-only algorithm says so
             assert line == "no compiled kernel (runs on the python reference engine)", (name, line)
         else:
             assert line.endswith(")") and " ms (" in line, (name, line)
