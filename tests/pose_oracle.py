@@ -69,8 +69,19 @@ def between(a, b, t: float):
     return (cx + c * rx - s * ry, cy + s * rx + c * ry, a[2] + phi)
 
 
-def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None) -> float:
-    """Assert every rule of a pose path; return its length in metres (the sum of its steps' arcs)."""
+def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None, *, radius="vehicle",
+                    reverses=None, turn_in_place=False, sideways=False, max_step=None, curvature_slack=1e-6,
+                    junctions=False) -> float:
+    """Assert every rule of a pose path; return its length in metres (the sum of its steps' arcs).
+
+    By default the rules of a car (Hybrid A*): curvature at most 1 / the vehicle's turning radius, reverse
+    only for a reversing vehicle, no turn in place, never sideways, steps at most a cell. A state lattice's
+    path passes its motion model's: ``radius`` (None: no curvature bound), ``reverses``, ``turn_in_place``
+    (diff, omni), ``sideways`` (omni), ``max_step`` (metres; its primitives' poses lie up to a cell's
+    diagonal apart), ``curvature_slack`` (relative; Nav2 rounds its poses to 1e-5 m) and ``junctions``
+    (a step may hold the junction of an arc and a straight, as a Nav2 primitive's does: its chord then
+    runs between the two headings, not along their mean).
+    """
     poses = np.asarray(poses, dtype=np.float64)
     directions = np.asarray(directions)
     res = grid.resolution
@@ -83,12 +94,13 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
     else:
         assert math.dist(poses[-1][:2], goal[:2]) <= tolerance[0] + 1e-12
         assert abs(wrap(poses[-1][2] - goal[2])) <= tolerance[1] + 1e-12
-    if not vehicle.reverses:
+    if not (vehicle.reverses if reverses is None else reverses):
         assert (directions == 1).all()
+    R = vehicle.min_turning_radius if radius == "vehicle" else radius
+    step_bound = res if max_step is None else max_step
     walls = blocked_squares(grid.blocked, res, origin)
     shapely.prepare(walls)
     length = 0.0
-    R = vehicle.min_turning_radius
     for i, pose in enumerate(poses):
         assert not walls.intersects(body(vehicle, pose)), ("pose", i, pose)
     for i in range(len(poses) - 1):
@@ -96,18 +108,27 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
         turn = wrap(b[2] - a[2])
         chord = math.hypot(b[0] - a[0], b[1] - a[1])
         if chord == 0.0:
-            assert abs(turn) < 1e-12, ("a turn in place", i)  # a cusp's pose, twice
+            if not turn_in_place:
+                assert abs(turn) < 1e-12, ("a turn in place", i)  # a cusp's pose, twice
+            for k in range(1, INTERPOLATED + 1):  # the body swept about the reference point
+                q = between(a, b, k / (INTERPOLATED + 1))
+                assert not walls.intersects(body(vehicle, q)), ("turning in place", i, q)
             continue
         assert directions[i] == directions[i + 1] or chord == 0.0
-        # Curvature from the two poses: the circle through them tangent to both headings.
-        curvature = 2 * math.sin(abs(turn) / 2) / chord
-        assert curvature <= (1 + 1e-6) / R, ("curvature", i, 1 / max(curvature, 1e-300), R)
         arc = chord if abs(turn) < 1e-12 else chord * (abs(turn) / 2) / math.sin(abs(turn) / 2)
-        assert arc <= res * (1 + 1e-9), ("more than a cell apart", i, arc)
-        # Never sideways: the chord runs along the mean heading, ahead forward and behind in reverse.
+        assert arc <= step_bound * (1 + 1e-9), ("too far apart", i, arc, step_bound)
         offset = wrap(math.atan2(b[1] - a[1], b[0] - a[0]) - (a[2] + turn / 2))
         expected = 0.0 if directions[i + 1] > 0 else math.pi
-        assert abs(abs(offset) - expected) <= 1e-6, ("sideways or the wrong direction", i, offset)
+        if sideways and abs(turn) < 1e-12 and abs(abs(offset) - math.pi / 2) <= 1e-3:
+            pass  # an omnidirectional slide: across the heading, which stays
+        else:
+            # Curvature from the two poses: the circle through them tangent to both headings.
+            curvature = 2 * math.sin(abs(turn) / 2) / chord
+            if R is not None:
+                assert curvature <= (1 + curvature_slack) / R, ("curvature", i, 1 / max(curvature, 1e-300), R)
+            # Never sideways: the chord runs along the mean heading, ahead forward and behind in reverse.
+            slack = max(1e-6, curvature_slack) + (abs(turn) / 2 if junctions else 0.0)
+            assert abs(abs(offset) - expected) <= slack, ("sideways or the wrong direction", i, offset)
         for k in range(1, INTERPOLATED + 1):
             q = between(a, b, k / (INTERPOLATED + 1))
             assert not walls.intersects(body(vehicle, q)), ("between poses", i, q)

@@ -31,6 +31,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from ._checks import is_whole, real_value
 from .backends import backend_names, check_backend
 from .clearance import check_clearance
@@ -54,6 +56,7 @@ FAMILIES: dict[str, str] = {
     "weight": "weighted A*'s factor on the estimate",
     "any_angle": "where an any-angle polyline's points are, and the clearance its segments keep",
     "kinematic": "the vehicle of a pose search, its heading bins and how near the goal pose it must end",
+    "lattice": "how a state lattice may drive its control set's primitives",
 }
 
 # Nav2's angle_quantization_bins defaults to 72 (5 degrees); finer than a tenth of a degree buys nothing.
@@ -123,6 +126,15 @@ def _check_heading_bins(value: object) -> int:
             f"its default {DEFAULT_HEADING_BINS} is 5 degrees a bin), got {shown(value)}"
         )
     return int(value)  # type: ignore[call-overload]
+
+
+def _check_flag(name: str, meaning: str) -> Callable[[object], bool]:
+    def check(value: object) -> bool:
+        if not isinstance(value, (bool, np.bool_)):
+            raise InvalidTypeError(f"{name} must be True or False ({meaning}), got {shown(value)}")
+        return bool(value)
+
+    return check
 
 
 def _check_goal_tolerance(value: object) -> tuple[float, float] | None:
@@ -204,6 +216,10 @@ OPTIONS: dict[str, Option] = {
         Option("goal_tolerance", "kinematic", None, _check_goal_tolerance,
                "None: a pose path ends exactly at the goal pose; (metres, radians): it may end this near it.",
                "--goal-tolerance", kind=object),
+        Option("allow_reverse", "lattice", False,
+               _check_flag("allow_reverse", "whether a state lattice also drives its primitives backwards"),
+               "A state lattice also drives every primitive backwards, facing the other way (Nav2's "
+               "allow_reverse_expansion; reverse_penalty prices it).", "--reverse", kind=bool),
     )
 }
 

@@ -384,3 +384,12 @@ register_algorithm(AlgorithmSpec(
     notes="a trace's events are (row, col) cells and a pose search's states are (row, col, heading bin): "
           "it records none (trace=True is refused with that reason); no compiled kernel yet",
 ))
+register_algorithm(AlgorithmSpec(
+    "state_lattice", "state lattice: poses of a differential, omnidirectional or car-like vehicle along a Nav2 "
+    "control set's primitives (lattice headings), ending on an exact curve (drivable, not optimal)",
+    reference="gridnav.kinematic.state_lattice:StateLattice", spaces=("poses",), reads=("kinematic", "lattice"),
+    neighborhoods=(8,), corner_rules=("never",), path_kind="poses", optimality="none", trace=False,
+    kernel_trace=False,
+    notes="the vehicle carries the control set (Vehicle(control_set=...)); the start's yaw is snapped to the "
+          "nearest lattice heading; trace=True is refused as for hybrid_astar; no compiled kernel yet",
+))

@@ -1,0 +1,213 @@
+"""The state lattice (algorithm="state_lattice") against the independent validator (tests/pose_oracle.py).
+
+Every path found is checked by shapely footprints at and between its poses (swept through turns in
+place), with its motion model's rules: curvature only for ackermann, turns in place only for diff and
+omni, slides only for omni, reverse only with allow_reverse. Nav2's own sample control sets (the shipped
+diff set, and the ackermann, diff and omni sets of ../shared/data/nav2_lattice) plan on the shipped ROS
+map; hypothesis makes corridors just wider than the body that end in a dead end.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import gridnav
+import gridnav.lattice
+from gridnav import PlanStatus
+from gridnav.errors import InvalidRequestError, InvalidTypeError
+
+from conftest import require_shared_data
+from pose_oracle import blocked_squares, body, check_pose_path
+
+RES = 0.05
+BODY = [(-0.1, -0.06), (0.1, -0.06), (0.1, 0.06), (-0.1, 0.06)]  # circumscribed radius 0.117 m
+LIMIT = 4000  # expansions: the reference engine is slow; a search that hits it says LIMIT_REACHED
+DIFF = gridnav.lattice.load_control_set(gridnav.examples.path("nav2_lattice/diff_0.5m_5cm.json"))
+
+
+def shared_set(model: str):
+    return gridnav.lattice.load_control_set(
+        require_shared_data("nav2_lattice", "0.5m_turning_radius", model, "output.json"))
+
+
+def rules(cs, allow_reverse: bool) -> dict:
+    """The validator's rules for a control set's motion model."""
+    model = cs.motion_model
+    return dict(radius=cs.turning_radius if model == "ackermann" else None, reverses=allow_reverse,
+                turn_in_place=model != "ackermann", sideways=model == "omni", max_step=math.sqrt(2) * RES,
+                curvature_slack=2e-3, junctions=True)
+
+
+def snapped(cs, yaw: float) -> float:
+    """The lattice heading nearest ``yaw``, found here by brute force."""
+    return min(cs.heading_angles, key=lambda h: abs(math.remainder(h - yaw, 2 * math.pi)))
+
+
+def free(grid, vehicle, pose) -> bool:
+    walls = blocked_squares(grid.blocked, grid.resolution, grid.origin or (0.0, 0.0))
+    return walls.distance(body(vehicle, pose)) > 1e-6 * grid.resolution
+
+
+def plan_checked(grid, start, goal, cs, allow_reverse=False, footprint=BODY, **options):
+    vehicle = gridnav.Vehicle(footprint=footprint, control_set=cs)
+    result = gridnav.plan(grid, start, goal, algorithm="state_lattice", vehicle=vehicle, allow_reverse=allow_reverse,
+                          max_expansions=LIMIT, backend="python", **options)
+    if result:
+        first = (start[0], start[1], snapped(cs, start[2]))
+        assert result.extras["start_yaw"] == first[2]
+        walked = check_pose_path(grid, vehicle, result.path, result.extras["directions"], first, goal,
+                                 options.get("goal_tolerance"), **rules(cs, allow_reverse))
+        assert walked > 0 or math.dist(start[:2], goal[:2]) == 0
+        assert result.cost >= result.length * (1 - 1e-12)
+        assert 1 <= result.expanded <= result.visited
+    else:
+        assert result.status in (PlanStatus.NO_PATH, PlanStatus.LIMIT_REACHED), result.status
+        assert result.path_nodes == 0 and math.isnan(result.cost)
+    return result
+
+
+def turns_in_place(poses) -> int:
+    poses = np.asarray(poses)
+    same = (np.diff(poses[:, :2], axis=0) == 0).all(axis=1)
+    turned = np.abs(np.remainder(np.diff(poses[:, 2]) + math.pi, 2 * math.pi) - math.pi) > 1e-9
+    return int((same & turned).sum())
+
+
+# ---------------------------------------------------------------- a corridor with a dead end
+def corridor(width_cells: int, length_cells: int = 40, margin: int = 12):
+    """A corridor ``width_cells`` wide, open to a room on the left, closed on the right."""
+    rows, cols = 2 * margin + width_cells, margin + length_cells + 2
+    blocked = np.ones((rows, cols), dtype=bool)
+    blocked[1:-1, 1:margin] = False  # the room
+    blocked[margin:margin + width_cells, 1:margin + length_cells] = False  # the corridor
+    return gridnav.Grid(blocked, resolution=RES)
+
+
+def test_diff_turns_in_place_in_a_dead_end():
+    # A 0.3 m wide corridor for a 0.2 x 0.12 m body (it can turn in place), far too narrow for a U-turn of
+    # radius 0.5 m. Start facing the dead end, goal facing out of it.
+    grid = corridor(6)
+    y = (grid.rows - 12 - 3) * RES
+    start, goal = (1.9, y, 0.0), (1.3, y, math.pi)
+    result = plan_checked(grid, start, goal, DIFF)
+    assert result.found
+    assert turns_in_place(result.path) >= 1
+    # Ackermann cannot turn round in it, forward only: no path (the set's own curvature forbids it).
+    car = plan_checked(grid, start, goal, shared_set("ackermann"))
+    assert not car.found
+
+
+def test_diff_reverses_out_of_a_dead_end_when_allowed():
+    grid = corridor(6)
+    y = (grid.rows - 12 - 3) * RES
+    start, goal = (2.0, y, 0.0), (1.0, y, 0.0)  # back out, still facing the dead end
+    result = plan_checked(grid, start, goal, DIFF, allow_reverse=True)
+    assert result.found
+    assert (result.extras["directions"] < 0).any()
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(width=st.integers(6, 9), depth=st.integers(0, 20), yaw=st.floats(-math.pi, math.pi))
+def test_corridors_made_by_hypothesis(width, depth, yaw):
+    grid = corridor(width)
+    y = (grid.rows - 12 - width / 2) * RES
+    start = (1.3 + depth * RES, y, yaw)
+    goal = (0.3, 0.3 + 0.4 * (width % 2), math.pi / 2)
+    vehicle = gridnav.Vehicle(footprint=BODY, control_set=DIFF)
+    if not free(grid, vehicle, (start[0], start[1], snapped(DIFF, yaw))) or not free(grid, vehicle, goal):
+        result = gridnav.plan(grid, start, goal, algorithm="state_lattice", vehicle=vehicle, max_expansions=LIMIT)
+        assert not result.found
+        return
+    plan_checked(grid, start, goal, DIFF)
+
+
+# ---------------------------------------------------------------- Nav2's sample sets on a ROS map
+@pytest.fixture(scope="module")
+def tb3():
+    return gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+
+
+def random_free_poses(grid, vehicle, n, seed):
+    rng = np.random.default_rng(seed)
+    ox, oy = grid.origin
+    poses = []
+    while len(poses) < n:
+        pose = (ox + rng.uniform(0, grid.cols * RES), oy + rng.uniform(0, grid.rows * RES), rng.uniform(-3, 3))
+        if free(grid, vehicle, pose):
+            poses.append(pose)
+    return poses
+
+
+@pytest.mark.parametrize("model", ["ackermann", "diff", "omni"])
+def test_nav2_sample_sets_on_the_turtlebot3_world(tb3, model):
+    cs = shared_set(model)
+    vehicle = gridnav.Vehicle(footprint=BODY, control_set=cs)
+    poses = random_free_poses(tb3, vehicle, 8, seed=len(model))
+    found = 0
+    for start, goal in zip(poses[::2], poses[1::2]):
+        start = (start[0], start[1], snapped(cs, start[2]))
+        found += bool(plan_checked(tb3, start, goal, cs, allow_reverse=model != "ackermann"))
+    assert found >= 2  # the turtlebot3 world is open: most queries are answered within the limit
+
+
+def test_obstacle_free_lengths_are_never_below_the_analytic_optimum():
+    from ompl import base as ob
+
+    grid = gridnav.Grid(np.zeros((80, 80), dtype=bool), resolution=RES)
+    cs = shared_set("ackermann")
+    space = ob.DubinsStateSpace(cs.turning_radius)
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        start = (1.0 + rng.uniform(0, 0.5), 1.0 + rng.uniform(0, 0.5), snapped(cs, rng.uniform(-3, 3)))
+        goal = (2.5 + rng.uniform(0, 0.5), 2.5 + rng.uniform(0, 0.5), rng.uniform(-3, 3))
+        result = plan_checked(grid, start, goal, cs, footprint=[(-0.05, -0.05), (0.05, -0.05), (0.05, 0.05),
+                                                                (-0.05, 0.05)])
+        assert result.found
+        a, b = space.allocState(), space.allocState()
+        for state, pose in ((a, start), (b, goal)):
+            state.setX(pose[0]), state.setY(pose[1]), state.setYaw(pose[2])
+        assert result.length >= space.distance(a, b) * (1 - 1e-6)
+
+
+# ---------------------------------------------------------------- bad input
+def test_refusals_name_the_value_and_the_fix():
+    grid = corridor(6)
+    start, goal = (1.0, 1.0, 0.0), (1.2, 1.0, 0.0)
+    with pytest.raises(InvalidRequestError, match="control set"):
+        gridnav.plan(grid, start, goal, algorithm="state_lattice", vehicle=gridnav.Vehicle(footprint=BODY))
+    vehicle = gridnav.Vehicle(footprint=BODY, control_set=DIFF)
+    with pytest.raises(InvalidRequestError, match=r"0\.05 m cells but the map has 0\.1 m.*generate"):
+        gridnav.plan(gridnav.Grid(grid.blocked, resolution=0.1), start, goal, algorithm="state_lattice",
+                     vehicle=vehicle)
+    with pytest.raises(InvalidRequestError, match="heading_bins is Hybrid A"):
+        gridnav.plan(grid, start, goal, algorithm="state_lattice", vehicle=vehicle, heading_bins=16)
+    with pytest.raises(InvalidRequestError, match="allow_reverse=True"):
+        gridnav.plan(grid, start, goal, algorithm="state_lattice",
+                     vehicle=gridnav.Vehicle(footprint=BODY, control_set=DIFF, motion="reeds_shepp"))
+    with pytest.raises(InvalidTypeError, match="allow_reverse must be True or False"):
+        gridnav.plan(grid, start, goal, algorithm="state_lattice", vehicle=vehicle, allow_reverse="yes")
+    with pytest.raises(InvalidRequestError, match="allow_reverse"):
+        gridnav.plan(grid, (1, 1), (2, 2), allow_reverse=True)  # a cell search does not read it
+
+
+def test_a_start_that_collides_only_at_the_lattice_heading_is_start_blocked():
+    # A 0.25 m long body in a 0.2 m wide slot: free facing along the slot at 0.3 rad off the lattice's
+    # 0.4636 rad heading? Build it directly: a pocket the body fits in at yaw 0 only.
+    blocked = np.ones((20, 20), dtype=bool)
+    blocked[8:12, 4:11] = False  # 0.35 m x 0.2 m pocket
+    grid = gridnav.Grid(blocked, resolution=RES)
+    vehicle = gridnav.Vehicle(footprint=[(-0.1, -0.04), (0.2, -0.04), (0.2, 0.04), (-0.1, 0.04)], control_set=DIFF)
+    start = (0.37, 0.5, 0.2)  # the nearest lattice heading is 0.2318 rad? no: 0 (0.2 < 0.4636 / 2)
+    assert snapped(DIFF, 0.2) == 0.0
+    assert free(grid, vehicle, (0.37, 0.5, 0.0)) and free(grid, vehicle, start)
+    tilted = (0.37, 0.5, 0.35)  # snaps to 0.4636 rad, where the body meets the pocket's wall
+    assert snapped(DIFF, 0.35) == DIFF.heading_angles[1]
+    assert free(grid, vehicle, tilted) and not free(grid, vehicle, (0.37, 0.5, DIFF.heading_angles[1]))
+    result = gridnav.plan(grid, tilted, (0.3, 0.5, 0.0), algorithm="state_lattice", vehicle=vehicle)
+    assert result.status is PlanStatus.START_BLOCKED
+    assert "lattice heading" in result.extras["blocked"]
