@@ -21,8 +21,21 @@ from shapely.geometry import Point, Polygon, box
 INTERPOLATED = 10  # poses checked inside each step, besides its two ends
 
 
+_SQUARES: dict = {}
+
+
 def blocked_squares(blocked: np.ndarray, resolution: float, origin) -> shapely.Geometry:
-    """The union of the blocked cells' closed squares and everything outside the map, in metres."""
+    """The union of the blocked cells' closed squares and everything outside the map, in metres (built once
+    per map: a ROS map's union takes seconds)."""
+    key = (np.asarray(blocked, dtype=bool).tobytes(), np.shape(blocked), float(resolution), tuple(origin))
+    if key not in _SQUARES:
+        if len(_SQUARES) > 32:
+            _SQUARES.clear()
+        _SQUARES[key] = _union_of_squares(blocked, resolution, origin)
+    return _SQUARES[key]
+
+
+def _union_of_squares(blocked: np.ndarray, resolution: float, origin) -> shapely.Geometry:
     rows, cols = blocked.shape
     ox, oy = origin
     squares = [box(ox + c * resolution, oy + (rows - 1 - r) * resolution,
@@ -99,7 +112,7 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
     R = vehicle.min_turning_radius if radius == "vehicle" else radius
     step_bound = res if max_step is None else max_step
     walls = blocked_squares(grid.blocked, res, origin)
-    shapely.prepare(walls)
+    shapely.prepare(walls)  # the same object each time for one map: prepared once
     length = 0.0
     for i, pose in enumerate(poses):
         assert not walls.intersects(body(vehicle, pose)), ("pose", i, pose)

@@ -49,6 +49,8 @@ def snapped(cs, yaw: float) -> float:
 
 
 def free(grid, vehicle, pose) -> bool:
+    """The validator's own answer: the footprint at ``pose`` clears every blocked square and the map's edge by
+    1e-6 cells (the checker counts shapes within 1e-9 cells as touching: docs/kinematic.md)."""
     walls = blocked_squares(grid.blocked, grid.resolution, grid.origin or (0.0, 0.0))
     return walls.distance(body(vehicle, pose)) > 1e-6 * grid.resolution
 
@@ -196,18 +198,16 @@ def test_refusals_name_the_value_and_the_fix():
 
 
 def test_a_start_that_collides_only_at_the_lattice_heading_is_start_blocked():
-    # A 0.25 m long body in a 0.2 m wide slot: free facing along the slot at 0.3 rad off the lattice's
-    # 0.4636 rad heading? Build it directly: a pocket the body fits in at yaw 0 only.
+    # A 0.35 x 0.2 m pocket holds a 0.3 x 0.08 m body at yaw 0 and at 0.25 rad, not at the lattice's 0.4636 rad,
+    # the heading nearest 0.25 rad.
     blocked = np.ones((20, 20), dtype=bool)
-    blocked[8:12, 4:11] = False  # 0.35 m x 0.2 m pocket
+    blocked[8:12, 4:11] = False
     grid = gridnav.Grid(blocked, resolution=RES)
     vehicle = gridnav.Vehicle(footprint=[(-0.1, -0.04), (0.2, -0.04), (0.2, 0.04), (-0.1, 0.04)], control_set=DIFF)
-    start = (0.37, 0.5, 0.2)  # the nearest lattice heading is 0.2318 rad? no: 0 (0.2 < 0.4636 / 2)
-    assert snapped(DIFF, 0.2) == 0.0
-    assert free(grid, vehicle, (0.37, 0.5, 0.0)) and free(grid, vehicle, start)
-    tilted = (0.37, 0.5, 0.35)  # snaps to 0.4636 rad, where the body meets the pocket's wall
-    assert snapped(DIFF, 0.35) == DIFF.heading_angles[1]
-    assert free(grid, vehicle, tilted) and not free(grid, vehicle, (0.37, 0.5, DIFF.heading_angles[1]))
-    result = gridnav.plan(grid, tilted, (0.3, 0.5, 0.0), algorithm="state_lattice", vehicle=vehicle)
+    tilted = (0.32, 0.5, 0.25)
+    assert snapped(DIFF, tilted[2]) == DIFF.heading_angles[1]
+    assert free(grid, vehicle, tilted) and not free(grid, vehicle, (0.32, 0.5, DIFF.heading_angles[1]))
+    result = gridnav.plan(grid, tilted, (0.33, 0.5, 0.0), algorithm="state_lattice", vehicle=vehicle)
     assert result.status is PlanStatus.START_BLOCKED
     assert "lattice heading" in result.extras["blocked"]
+    assert result.expanded == 0

@@ -50,7 +50,12 @@ CROPS = ("known", "path")
 @click.option("--turning-radius", type=Number(min=0, min_open=True), default=None,
               help="With --start-pose: the vehicle's minimum turning radius in metres.")
 @click.option("--reverse", is_flag=True,
-              help="With --start-pose: the vehicle may drive backwards (Reeds-Shepp); forward only (Dubins) without.")
+              help="With --start-pose: the vehicle may drive backwards (Reeds-Shepp; with --control-set, along "
+                   "each primitive backwards); forward only (Dubins) without.")
+@click.option("--control-set", type=MAP, metavar="FILE", default=None,
+              help="With --start-pose: plan on a state lattice (--algorithm state_lattice) along the primitives of "
+                   "this Nav2 control-set file (its turning radius and headings; the map's resolution must be its "
+                   "grid_resolution); example:nav2_lattice/diff_0.5m_5cm.json is shipped.")
 @click.option("--heading-bins", type=Integer(min=1), default=None,
               help="With --start-pose: headings are binned into this many equal bins (Nav2's "
                    "angle_quantization_bins) [default: 72].")
@@ -86,7 +91,7 @@ CROPS = ("known", "path")
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
 def plan_command(map_path: Path, topic, message, start, goal, scen, index, start_xy, goal_xy, robot_radius,
-                 start_pose, goal_pose, footprint, turning_radius, reverse, heading_bins, goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
+                 start_pose, goal_pose, footprint, turning_radius, reverse, control_set, heading_bins, goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
                  smooth, clearance, include_search, inflated_map, as_json, out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), from --start-xy to --goal-xy (metres), or a vehicle's
     drivable poses from --start-pose to --goal-pose.
@@ -115,7 +120,7 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         raise click.UsageError("Missing option '--start' and '--goal' (cells), '--start-xy' and '--goal-xy' (metres), "
                                "or '--start-pose' and '--goal-pose' (poses)")
     vehicle_options = {"--footprint": footprint, "--turning-radius": turning_radius, "--reverse": reverse or None,
-                       "--heading-bins": heading_bins}
+                       "--control-set": control_set, "--heading-bins": heading_bins}
     if not pose_form:
         given = [name for name, value in vehicle_options.items() if value is not None]
         if given:
@@ -146,16 +151,30 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         if (footprint is None) == (robot_radius is None):
             raise click.UsageError("--start-pose/--goal-pose need the vehicle's shape: --footprint \"X,Y;X,Y;...\" "
                                    "or --robot-radius R (a round vehicle), one of them")
-        if turning_radius is None:
-            raise click.UsageError("--start-pose/--goal-pose need --turning-radius R, the vehicle's tightest turn in "
-                                   "metres")
         from ..kinematic.vehicle import Vehicle
 
-        # A bad footprint (crossing edges, too few corners) is the Vehicle's typed error: one line, exit 2.
-        vehicle = Vehicle(footprint=footprint, radius=robot_radius if footprint is None else None,
-                          min_turning_radius=turning_radius, motion="reeds_shepp" if reverse else "dubins")
-        if heading_bins is not None:
-            plan_options["heading_bins"] = heading_bins
+        if control_set is not None:
+            lattice_refused = [name for name, value in (("--turning-radius", turning_radius),
+                                                        ("--heading-bins", heading_bins)) if value is not None]
+            if lattice_refused:
+                raise click.UsageError(f"{', '.join(lattice_refused)}: a control set carries the lattice's turning "
+                                       "radius and headings; leave them out with --control-set")
+            from ..lattice import load_control_set
+
+            # A file that breaks a rule of Nav2's format is the loader's typed error naming the primitive: exit 2.
+            vehicle = Vehicle(footprint=footprint, radius=robot_radius if footprint is None else None,
+                              control_set=load_control_set(control_set))
+            if reverse:
+                plan_options["allow_reverse"] = True
+        else:
+            if turning_radius is None:
+                raise click.UsageError("--start-pose/--goal-pose need --turning-radius R, the vehicle's tightest turn "
+                                       "in metres (or --control-set FILE, a state lattice's primitives)")
+            # A bad footprint (crossing edges, too few corners) is the Vehicle's typed error: one line, exit 2.
+            vehicle = Vehicle(footprint=footprint, radius=robot_radius if footprint is None else None,
+                              min_turning_radius=turning_radius, motion="reeds_shepp" if reverse else "dubins")
+            if heading_bins is not None:
+                plan_options["heading_bins"] = heading_bins
     if world_form or pose_form:
         if world_form and robot_radius is None:
             raise click.UsageError("--start-xy/--goal-xy need --robot-radius R in metres (0 for a point robot)")
@@ -326,9 +345,15 @@ def _plan_poses(grid, vehicle, start_pose, goal_pose, inflation_radius, cost_sca
     if plot is not None:
         from ..viz import plot_world_plan, save_figure
 
-        motion = "forward and reverse" if vehicle.reverses else "forward only"
-        title = _title(grid, f"{planner.planner.options.algorithm}, turning radius {vehicle.min_turning_radius:g} m, "
-                             f"{motion}", route.result, route.length_m)
+        options = planner.planner.options
+        if vehicle.control_set is not None:
+            cs = vehicle.control_set
+            motion = "forward and reverse" if options.allow_reverse else "forward only"
+            what = f"{cs.motion_model} control set, turning radius {cs.turning_radius:g} m, {motion}"
+        else:
+            motion = "forward and reverse" if vehicle.reverses else "forward only"
+            what = f"turning radius {vehicle.min_turning_radius:g} m, {motion}"
+        title = _title(grid, f"{options.algorithm}, {what}", route.result, route.length_m)
         save_figure(plot_world_plan(route, title=title, crop=crop), files["--plot"])
     return EXIT_OK if route else EXIT_NO_PATH
 

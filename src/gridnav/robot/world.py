@@ -279,7 +279,12 @@ def _vehicle_record(vehicle: Any) -> dict[str, Any]:
     """A vehicle's shape, turning radius and motion as plain data (a pose plan's record)."""
     shape: dict[str, Any] = ({"radius_m": vehicle.radius} if vehicle.is_disc
                              else {"footprint": [list(corner) for corner in vehicle.footprint]})
-    return {**shape, "min_turning_radius_m": vehicle.min_turning_radius, "motion": vehicle.motion}
+    cs = vehicle.control_set
+    if cs is None:
+        return {**shape, "min_turning_radius_m": vehicle.min_turning_radius, "motion": vehicle.motion}
+    return {**shape, "min_turning_radius_m": cs.turning_radius, "motion": cs.motion_model,
+            "control_set": {"motion_model": cs.motion_model, "num_of_headings": cs.num_of_headings,
+                            "grid_resolution_m": cs.grid_resolution, "primitives": cs.number_of_trajectories}}
 
 
 def _point(name: str, value: object) -> tuple[float, float]:
@@ -304,7 +309,8 @@ class WorldPlanner:
         blocked (:func:`gridnav.robot.inflate`). Give this or ``vehicle``.
     vehicle : gridnav.Vehicle, optional
         Plan poses ``(x, y, yaw)`` for this vehicle instead (its footprint or disc, turning
-        radius, motion and penalties), with ``algorithm="hybrid_astar"`` (the default then).
+        radius, motion and penalties), with ``algorithm="hybrid_astar"`` (the default then; a vehicle
+        with a ``control_set`` plans on ``algorithm="state_lattice"`` by default).
         The map is not inflated: the footprint is checked against the map's own blocked (and,
         by ``unknown``, unknown) cells, exactly (``docs/contract.md``). ``inflation_radius_m``
         still gives the cells near walls costs, which the vehicle's ``cost_penalty`` weighs;
@@ -421,7 +427,8 @@ class WorldPlanner:
         self.grid = grid if inflation_radius_m is None else inflate(
             grid, 0.0, inflation_radius_m=inflation_radius_m, cost_scaling_factor=cost_scaling_factor,
             cost_weight=cost_weight)
-        self.planner = Planner(self.grid, **{"algorithm": "hybrid_astar", **plan_options, "vehicle": self.vehicle})
+        default = "hybrid_astar" if self.vehicle.control_set is None else "state_lattice"
+        self.planner = Planner(self.grid, **{"algorithm": default, **plan_options, "vehicle": self.vehicle})
 
     def _reachable(self, cell: Cell) -> np.ndarray:
         """The free cells of the inflated grid a plan from ``cell`` can reach (labels computed once)."""
