@@ -211,3 +211,39 @@ def test_a_start_that_collides_only_at_the_lattice_heading_is_start_blocked():
     assert result.status is PlanStatus.START_BLOCKED
     assert "lattice heading" in result.extras["blocked"]
     assert result.expanded == 0
+
+
+# ---------------------------------------------------------------- the command line and the robot layer
+def test_the_cli_plans_on_a_control_set_and_its_file_reads_back_valid(tb3, tmp_path, capsys):
+    import json
+
+    from conftest import run_cli
+
+    start, goal = (-2.0, -0.5, 0.0), (-0.5, 1.8, 1.57)
+    out = tmp_path / "plan.json"
+    args = ["plan", "example:turtlebot3_world/map.yaml", "--start-pose", "-2,-0.5,0", "--goal-pose", "-0.5,1.8,1.57",
+            "--footprint", ";".join(f"{x},{y}" for x, y in BODY), "--control-set",
+            "example:nav2_lattice/diff_0.5m_5cm.json", "--out", out]
+    code, printed, err = run_cli(args, capsys)
+    assert (code, err) == (0, ""), err
+    assert "status      FOUND" in printed
+    record = json.loads(out.read_text())
+    assert record["algorithm"] == "state_lattice"
+    assert record["vehicle"]["motion"] == "diff" and record["vehicle"]["control_set"]["num_of_headings"] == 16
+    vehicle = gridnav.Vehicle(footprint=BODY, control_set=DIFF)
+    check_pose_path(tb3, vehicle, record["poses"], record["directions"], start, goal, **rules(DIFF, False))
+    # The set's radius and headings are its own; the map's resolution must be the set's.
+    code, _, err = run_cli(args[:-2] + ["--turning-radius", "0.3"], capsys)
+    assert code == 2 and "control set carries the lattice's turning radius" in err and "Traceback" not in err
+    code, _, err = run_cli(args[:-2] + ["--resolution", "0.1"], capsys)
+    coarse = gridnav.Grid(tb3.blocked, resolution=0.1)
+    assert code != 0 and "Traceback" not in err
+    with pytest.raises(InvalidRequestError, match="0.05 m cells but the map has 0.1 m cells"):
+        gridnav.plan(coarse, (1.0, 1.0, 0.0), (2.0, 2.0, 0.0), algorithm="state_lattice", vehicle=vehicle)
+
+
+def test_plan_world_takes_the_lattice_for_a_vehicle_with_a_control_set():
+    route = gridnav.plan_world(gridnav.examples.path("turtlebot3_world/map.yaml"), (-2.0, -0.5, 0.0),
+                               (-0.5, 1.8, 1.57), vehicle=gridnav.Vehicle(footprint=BODY, control_set=DIFF))
+    assert route and route.result.algorithm == "state_lattice"
+    assert route.poses[0].tolist() == [-2.0, -0.5, 0.0] and route.poses[-1].tolist() == [-0.5, 1.8, 1.57]

@@ -199,8 +199,9 @@ def planning_options(command: Any = None, *, exclude: tuple[str, ...] = ()) -> A
     """
     if command is None:
         return lambda f: planning_options(f, exclude=exclude)
-    # The kinematic family's values (a Vehicle, a tolerance pair) are not flags of the grid commands.
-    names = [o.name for o in OPTIONS.values() if o.name not in exclude and o.family != "kinematic"]
+    # The pose searches' families (a Vehicle, a tolerance pair, reversing along a lattice) are not flags of
+    # the grid commands: `gridnav plan` reads them from its pose flags (--footprint, --reverse, ...).
+    names = [o.name for o in OPTIONS.values() if o.name not in exclude and o.family not in ("kinematic", "lattice")]
 
     @functools.wraps(command)
     def given_only(*args: Any, **kwargs: Any) -> Any:
