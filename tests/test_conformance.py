@@ -54,10 +54,18 @@ SPACE_CHECKS: dict = {}
 
 
 def _register_pose_checks() -> None:
-    """The pose space's problems and its independent validator (tests/test_hybrid_astar.py, shapely)."""
-    import test_hybrid_astar as poses
+    """The pose space's problems and its independent validator (shapely, tests/pose_oracle.py): Hybrid A*'s
+    (tests/test_hybrid_astar.py), and a state lattice's, whose vehicle carries a control set
+    (tests/test_state_lattice.py)."""
+    import test_hybrid_astar as hybrid
+    import test_state_lattice as lattice
 
-    SPACE_CHECKS["poses"] = (poses.conformance_problems, poses.check_pose_conformance, poses.SAMPLE_PROBLEM)
+    def suite(spec: AlgorithmSpec):
+        return lattice if "lattice" in spec.reads else hybrid
+
+    SPACE_CHECKS["poses"] = (lambda spec: suite(spec).conformance_problems(spec),
+                             lambda spec, backend, problem: suite(spec).check_pose_conformance(spec, backend, problem),
+                             lambda spec: suite(spec).sample_problem(spec))
 
 
 _register_pose_checks()
@@ -477,8 +485,8 @@ def test_the_conformance_checks_catch_a_deliberate_bug_in_each_algorithm(name, b
     problem = (blocked, None, (0, 0), (3, 3), {"algorithm": name, "neighborhood": spec.neighborhoods[-1],
                                                "corner_cutting": spec.corner_rules[0]})
     checks = SPACE_CHECKS.get(spec.spaces[0], ())
-    if len(checks) > 2:  # a space with its own problems brings one that has a path
-        problem = checks[2]
+    if len(checks) > 2:  # a space with its own problems brings one that has a path, for the algorithm
+        problem = checks[2](spec)
     check_conformance(spec, backend, problem)  # the honest implementation passes
     honest = cls.search
     grid = gridnav.Grid(blocked)

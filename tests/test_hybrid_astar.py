@@ -296,6 +296,11 @@ def curve_is_free(grid, vehicle, start, goal) -> bool:
 SAMPLE_PROBLEM = (door_map(), (-0.5, 3.0, 0.0), (1.5, 3.0, 0.0), {"algorithm": "hybrid_astar", "vehicle": CAR})
 
 
+def sample_problem(spec):
+    """A problem with a path (the conformance suite's deliberate-bug test)."""
+    return SAMPLE_PROBLEM
+
+
 @pytest.mark.parametrize("motion", ["reeds_shepp", "dubins"])
 def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_path_s_end(motion):
     """A conformance example: yaw 1.8e-155 against 0 is a curve of no length; the path was the start alone,

@@ -247,3 +247,171 @@ def test_plan_world_takes_the_lattice_for_a_vehicle_with_a_control_set():
                                (-0.5, 1.8, 1.57), vehicle=gridnav.Vehicle(footprint=BODY, control_set=DIFF))
     assert route and route.result.algorithm == "state_lattice"
     assert route.poses[0].tolist() == [-2.0, -0.5, 0.0] and route.poses[-1].tolist() == [-0.5, 1.8, 1.57]
+
+
+# ---------------------------------------------------------------- the conformance suite's pose problems
+_GENERATED: dict = {}
+
+
+def conformance_set(model: str):
+    """Nav2's shipped diff sample, or a set gridnav generates with Nav2's parameters (no data folder needed)."""
+    if model == "diff":
+        return DIFF
+    if model not in _GENERATED:
+        _GENERATED[model] = gridnav.lattice.generate(model, turning_radius=0.5, grid_resolution=RES)
+    return _GENERATED[model]
+
+
+@st.composite
+def conformance_problems(draw, spec):
+    """The Hybrid A* suite's maps and ends (tests/test_hybrid_astar.py), the vehicle given a control set."""
+    import test_hybrid_astar as hybrid
+
+    grid, car, start, goal = draw(hybrid.pose_problems())
+    vehicle = gridnav.Vehicle(footprint=car.footprint, control_set=conformance_set(
+        draw(st.sampled_from(["diff", "ackermann", "omni"]))))
+    options = {"algorithm": spec.name, "vehicle": vehicle, "max_expansions": LIMIT}
+    if draw(st.booleans()):
+        options["allow_reverse"] = True
+    return grid, start, goal, options
+
+
+def check_pose_conformance(spec, backend, problem):
+    from gridnav.errors import OutOfBoundsError
+
+    grid, start, goal, options = problem
+    vehicle = options["vehicle"]
+    cs = vehicle.control_set
+    ox, oy = grid.origin or (0.0, 0.0)
+    if not (ox <= goal[0] < ox + grid.cols * RES and oy <= goal[1] < oy + grid.rows * RES):
+        with pytest.raises(OutOfBoundsError):
+            gridnav.plan(grid, start, goal, backend=backend, **options)
+        return None
+    result = gridnav.plan(grid, start, goal, backend=backend, **options)
+    assert result.algorithm == spec.name and result.backend == backend
+    first = (start[0], start[1], snapped(cs, start[2]))
+    if not all(free(grid, vehicle, pose) for pose in (start, first, goal)):
+        return result  # touching within 1e-9 cells may go either way; clearly free ends are checked below
+    if result:
+        assert result.extras["start_yaw"] == first[2]
+        check_pose_path(grid, vehicle, result.path, result.extras["directions"], first, goal,
+                        **rules(cs, options.get("allow_reverse", False)))
+        assert 1 <= result.expanded <= result.visited
+        if grid.cost is None:
+            readings = lattice_costs(vehicle, result.path, result.extras["directions"],
+                                     options.get("allow_reverse", False))
+            assert any(result.cost == pytest.approx(c, rel=1e-9) for c in readings), (result.cost, readings)
+    else:
+        assert result.status in (PlanStatus.NO_PATH, PlanStatus.LIMIT_REACHED), result.status
+        assert result.expanded >= 1 and result.visited >= 1
+        # The first expansion tries the analytic curve to the goal: when the validator finds it free, a path
+        # exists and the search must have found one.
+        assert not analytic_is_free(grid, vehicle, first, goal, options.get("allow_reverse", False)), \
+            "a free analytic curve to the goal was missed"
+    return result
+
+
+def analytic_is_free(grid, vehicle, start, goal, allow_reverse) -> bool:
+    """Whether the analytic curve of the set's motion model (docs/lattice.md) clears every wall, by the
+    validator's shapely geometry at poses a tenth of a step apart, by the step rule's margin: half of what a
+    body point travels in one step (a cell of arc or straight, or a turn in place of 2 pi / headings)."""
+    cs = vehicle.control_set
+    res, rho = grid.resolution, vehicle.circumscribed_radius
+    if cs.motion_model == "ackermann":
+        from gridnav.kinematic import curves
+
+        make = curves.reeds_shepp_path if allow_reverse else curves.dubins_path
+        poses, _ = make(start, goal, cs.turning_radius).sample(res / 10)
+        margin = (res + rho * res / cs.turning_radius) / 2
+    else:  # turn in place to face the goal (backwards when allowed and it turns less), drive, turn to its yaw
+        bearing = math.atan2(goal[1] - start[1], goal[0] - start[0])
+
+        def turning(b):
+            return abs(math.remainder(b - start[2], 2 * math.pi)) + abs(math.remainder(goal[2] - b, 2 * math.pi))
+
+        if allow_reverse and turning(bearing + math.pi) < turning(bearing):
+            bearing += math.pi
+        poses = []
+        for (x, y), a, b in (((start[0], start[1]), start[2], bearing), ((goal[0], goal[1]), bearing, goal[2])):
+            turn = math.remainder(b - a, 2 * math.pi)
+            poses += [(x, y, a + t * turn) for t in np.linspace(0, 1, 40)]
+        poses += [(start[0] + t * (goal[0] - start[0]), start[1] + t * (goal[1] - start[1]), bearing)
+                  for t in np.linspace(0, 1, max(2, int(10 * math.dist(start[:2], goal[:2]) / res) + 2))]
+        margin = max(res, rho * 2 * math.pi / cs.num_of_headings) / 2
+    walls = blocked_squares(grid.blocked, grid.resolution, grid.origin or (0.0, 0.0))
+    return all(walls.distance(body(vehicle, p)) > margin + 1e-6 * res for p in poses)
+
+
+def sample_problem(spec):
+    """A problem with a path for the conformance suite: through the Hybrid A* suite's door, diff set."""
+    import test_hybrid_astar as hybrid
+
+    return (hybrid.door_map(), (-0.5, 3.0, 0.0), (1.5, 3.0, 0.0),
+            {"algorithm": spec.name, "vehicle": gridnav.Vehicle(footprint=BODY, control_set=DIFF)})
+
+
+def lattice_costs(vehicle, poses, directions, allow_reverse) -> list[float]:
+    """Nav2's lattice cost restated from the path alone, on a grid without costs, for every way of reading
+    the path: a run of the control set's primitives (each matched pose by pose, forwards, or backwards from
+    the opposite heading), priced as Nav2's NodeLattice::getTraversalCost does, then a tail (the analytic
+    curve) priced step by step: its arc length, times non_straight_penalty where it turns, times
+    reverse_penalty backwards; a turn in place rotation_penalty cells per 2 pi / headings turned. (A curve's
+    first steps may be a primitive's poses too: both readings are listed.)"""
+    cs = vehicle.control_set
+    res, n = cs.grid_resolution, cs.num_of_headings
+    poses = np.asarray(poses)
+
+    def heading(yaw):
+        return min(range(n), key=lambda k: abs(math.remainder(cs.heading_angles[k] - yaw, 2 * math.pi)))
+
+    def candidates(k):
+        for p in cs.primitives[k]:
+            yield p, p.poses, 1
+        if allow_reverse:
+            for p in cs.primitives[heading(cs.heading_angles[k] + math.pi)]:
+                flipped = p.poses.copy()
+                flipped[:, 2] -= math.pi
+                yield p, flipped, -1
+
+    def tail(i):
+        cost = 0.0
+        for j in range(i, len(poses) - 1):
+            a, b = poses[j], poses[j + 1]
+            turn = abs(math.remainder(b[2] - a[2], 2 * math.pi))
+            chord = math.hypot(b[0] - a[0], b[1] - a[1])
+            if chord == 0.0:
+                cost += vehicle.rotation_penalty * res * turn / (2 * math.pi / n)
+                continue
+            arc = chord if turn < 1e-12 else chord * (turn / 2) / math.sin(turn / 2)
+            cost += arc * (vehicle.non_straight_penalty if turn >= 1e-12 else 1.0) * (
+                vehicle.reverse_penalty if directions[j + 1] < 0 else 1.0)
+        return cost
+
+    def readings(i, previous):
+        while i + 1 < len(poses) and (poses[i + 1] == poses[i]).all():
+            i += 1  # a cusp's pose, listed again with the direction that leaves it
+        totals = [tail(i)]
+        here = poses[i]
+        for p, rel, direction in candidates(heading(here[2])):
+            if p.kind == "turn_in_place" and not rel[0, :2].any() and \
+                    abs(math.remainder(rel[0, 2] - here[2], 2 * math.pi)) < 1e-9:
+                rel = rel[1:]
+            end = i + len(rel)
+            if end >= len(poses):
+                continue
+            ahead = poses[i + 1:end + 1]
+            if not (np.allclose(ahead[:, :2], here[:2] + rel[:, :2], rtol=0, atol=1e-9) and np.allclose(
+                    np.remainder(ahead[:, 2] - rel[:, 2] + math.pi, 2 * math.pi) - math.pi, 0, atol=1e-9)):
+                continue
+            if p.kind == "turn_in_place":
+                c = vehicle.rotation_penalty * res
+            else:
+                c = p.trajectory_length
+                if p.arc_length >= 0.001:
+                    change = previous is not None and previous.left_turn != p.left_turn
+                    c *= vehicle.non_straight_penalty + (vehicle.change_penalty if change else 0.0)
+                c *= vehicle.reverse_penalty if direction < 0 else 1.0
+            totals += [c + rest for rest in readings(end, p)]
+        return totals
+
+    return readings(0, None)

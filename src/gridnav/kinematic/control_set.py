@@ -213,6 +213,14 @@ class ControlSet:
     def num_of_headings(self) -> int:
         return len(self.heading_angles)
 
+    def __repr__(self) -> str:  # the primitives' poses would fill pages
+        return (f"ControlSet({self.motion_model}, turning_radius={self.turning_radius:g}, "
+                f"grid_resolution={self.grid_resolution:g}, {self.num_of_headings} headings, "
+                f"{self.number_of_trajectories} primitives)")
+
+    def _repr_pretty_(self, printer: Any, cycle: bool) -> None:  # IPython's (and hypothesis's) pretty printers
+        printer.text(repr(self))
+
     @property
     def number_of_trajectories(self) -> int:
         return sum(len(group) for group in self.primitives)

@@ -237,7 +237,9 @@ class StateLattice(HybridAStar):
         steps = max(1, math.ceil(distance / self.res - 1e-9)) if distance > 0.0 else 0
         if steps:
             t = np.arange(1, steps + 1) / steps
-            pieces.append(np.column_stack([pose[0] + t * dx, pose[1] + t * dy, np.full(steps, facing)]))
+            line = np.column_stack([pose[0] + t * dx, pose[1] + t * dy, np.full(steps, facing)])
+            line[-1, :2] = goal[:2]  # exactly where the last turn happens, not an ulp beside it
+            pieces.append(line)
         last = pieces[-1][-1] if len(pieces[-1]) else pose
         pieces.append(self._turn(goal[0], goal[1], float(last[2]), facing + _wrap(goal[2] - facing)))
         poses = np.concatenate([p for p in pieces if len(p)])
