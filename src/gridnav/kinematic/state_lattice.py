@@ -45,7 +45,7 @@ from ..errors import InvalidRequestError
 from ..grid import Grid
 from ..result import PlanResult, PlanStatus, outcome
 from ..spaces import PoseSpace
-from .footprint import path_first_collision
+from .footprint import cost_factor, path_first_collision
 from .hybrid_astar import HybridAStar, _wrap
 
 __all__ = ["StateLattice", "RESOLUTION_TOLERANCE"]
@@ -160,12 +160,45 @@ class StateLattice(HybridAStar):
         up = math.floor((pose[1] - self.origin[1]) / self.res)
         return (self.grid.rows - 1 - up, u, self.heading_index(pose[2]))
 
+    def to_cells(self, poses: np.ndarray) -> np.ndarray:
+        """``(N, 3)`` metres and radians as the checker's cells (from the map's lower-left corner, v up)."""
+        out = np.empty_like(poses)
+        out[:, 0] = (poses[:, 0] - self.origin[0]) / self.res
+        out[:, 1] = (poses[:, 1] - self.origin[1]) / self.res
+        out[:, 2] = poses[:, 2]
+        return out
+
+    def factor(self, pose: tuple[float, float, float]) -> float:
+        """The cell-cost factor of a step ending at ``pose`` (the checker's rule)."""
+        return float(cost_factor(self.tables, (pose[0] - self.origin[0]) / self.res,
+                                 (pose[1] - self.origin[1]) / self.res))
+
     # ------------------------------------------------------------------ the hooks
     def curve_length(self, pose: tuple[float, float, float], goal: tuple[float, float, float]) -> float:
         """The obstacle-free length of the analytic expansion's motion model (module docstring, step 4)."""
-        if self.control_set.motion_model == "ackermann":
-            return super().curve_length(pose, goal)
-        return math.hypot(goal[0] - pose[0], goal[1] - pose[1])
+        if self.control_set.motion_model != "ackermann":
+            return math.hypot(goal[0] - pose[0], goal[1] - pose[1])
+        from .curves import dubins as dubins_core
+        from .curves import reeds_shepp as rs_core
+
+        if self.reverses:
+            return float(rs_core.reeds_shepp_length(pose, goal, self.radius))
+        return float(dubins_core.dubins_length(pose, goal, self.radius))
+
+    def heuristic(self, pose: tuple[float, float, float], cell: tuple[int, int],
+                  goal: tuple[float, float, float], field: np.ndarray) -> float:
+        """``max(obstacle heuristic, curve length)`` in metres; ``inf`` when the goal's cell is out of reach."""
+        obstacle = field[cell]
+        if not math.isfinite(obstacle):
+            return math.inf
+        return max(float(obstacle), self.curve_length(pose, goal))
+
+    def reached(self, pose: tuple[float, float, float], goal: tuple[float, float, float]) -> bool:
+        """Whether ``pose`` is within ``goal_tolerance`` of the goal (never, without a tolerance)."""
+        if self.tolerance is None:
+            return False
+        metres, radians = self.tolerance
+        return math.hypot(pose[0] - goal[0], pose[1] - goal[1]) <= metres and abs(_wrap(pose[2] - goal[2])) <= radians
 
     def successors(self, pose: tuple[float, float, float]):
         """``(move, end pose, poses (k, 3), direction, length)`` of each free primitive from ``pose``."""
