@@ -367,8 +367,9 @@ def test_a_toy_algorithm_registered_alone_is_validated_run_and_checked(toy):
     grid = gridnav.Grid(np.zeros((4, 4), dtype=bool))
     # Validated from its declaration: 8 neighbours, corner cutting and costs are refused.
     # neighbourhood 8, corner rules 'one' and 'always', the options it does not read (heuristic, weight,
-    # nodes, sight_clearance, and the kinematic family's vehicle, heading_bins, goal_tolerance), cell costs
-    assert check_refusals(toy) == 11
+    # nodes, sight_clearance, the kinematic family's vehicle, heading_bins, goal_tolerance, the lattice family's
+    # allow_reverse), cell costs
+    assert check_refusals(toy) == 12
     with pytest.raises(gridnav.InvalidRequestError, match="has no compiled kernel"):
         gridnav.Planner(grid, algorithm=toy.name, neighborhood=4, backend="numba")
     with pytest.raises(gridnav.InvalidRequestError, match="cannot record a trace"):

@@ -21,7 +21,7 @@ gridnav.errors.InvalidRequestError: weight must be a finite number >= 1 and at m
 >>> PlanOptions(heuristics="octile")
 Traceback (most recent call last):
 ...
-gridnav.errors.UnknownOptionError: unknown option 'heuristics'; valid values: algorithm, heuristic, neighborhood, corner_cutting, weight, backend, max_expansions, time_limit_s, nodes, sight_clearance, vehicle, heading_bins, goal_tolerance
+gridnav.errors.UnknownOptionError: unknown option 'heuristics'; valid values: algorithm, heuristic, neighborhood, corner_cutting, weight, backend, max_expansions, time_limit_s, nodes, sight_clearance, vehicle, heading_bins, goal_tolerance, allow_reverse
 """
 
 from __future__ import annotations
@@ -310,7 +310,7 @@ def check_option_names(options: Mapping[str, Any], what: str) -> None:
     >>> check_option_names({"heuristc": "octile"}, "WorldPlanner")
     Traceback (most recent call last):
     ...
-    gridnav.errors.InvalidTypeError: WorldPlanner takes no planning option 'heuristc'; its planning options: algorithm, heuristic, neighborhood, corner_cutting, weight, backend, max_expansions, time_limit_s, nodes, sight_clearance, vehicle, heading_bins, goal_tolerance
+    gridnav.errors.InvalidTypeError: WorldPlanner takes no planning option 'heuristc'; its planning options: algorithm, heuristic, neighborhood, corner_cutting, weight, backend, max_expansions, time_limit_s, nodes, sight_clearance, vehicle, heading_bins, goal_tolerance, allow_reverse
     """
     unknown = [name for name in options if name not in OPTIONS]
     if unknown:
