@@ -82,18 +82,19 @@ def between(a, b, t: float):
     return (cx + c * rx - s * ry, cy + s * rx + c * ry, a[2] + phi)
 
 
-def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None, *, radius="vehicle",
+def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=None, walls=None, *, radius="vehicle",
                     reverses=None, turn_in_place=False, sideways=False, max_step=None, curvature_slack=1e-6,
                     junctions=False) -> float:
     """Assert every rule of a pose path; return its length in metres (the sum of its steps' arcs).
 
-    By default the rules of a car (Hybrid A*): curvature at most 1 / the vehicle's turning radius, reverse
-    only for a reversing vehicle, no turn in place, never sideways, steps at most a cell. A state lattice's
-    path passes its motion model's: ``radius`` (None: no curvature bound), ``reverses``, ``turn_in_place``
-    (diff, omni), ``sideways`` (omni), ``max_step`` (metres; its primitives' poses lie up to a cell's
-    diagonal apart), ``curvature_slack`` (relative; Nav2 rounds its poses to 1e-5 m) and ``junctions``
-    (a step may hold the junction of an arc and a straight, as a Nav2 primitive's does: its chord then
-    runs between the two headings, not along their mean).
+    ``walls``: the map's :func:`blocked_squares`, prepared, when the caller checks many paths on one map
+    (built here otherwise). By default the rules of a car (Hybrid A*): curvature at most 1 / the vehicle's
+    turning radius, reverse only for a reversing vehicle, no turn in place, never sideways, steps at most a
+    cell. A state lattice's path passes its motion model's: ``radius`` (None: no curvature bound),
+    ``reverses``, ``turn_in_place`` (diff, omni), ``sideways`` (omni), ``max_step`` (metres; its
+    primitives' poses lie up to a cell's diagonal apart), ``curvature_slack`` (relative; Nav2 rounds its
+    poses to 1e-5 m) and ``junctions`` (a step may hold the junction of an arc and a straight, as a Nav2
+    primitive's does: its chord then runs between the two headings, not along their mean).
     """
     poses = np.asarray(poses, dtype=np.float64)
     directions = np.asarray(directions)
@@ -111,8 +112,9 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
         assert (directions == 1).all()
     R = vehicle.min_turning_radius if radius == "vehicle" else radius
     step_bound = res if max_step is None else max_step
-    walls = blocked_squares(grid.blocked, res, origin)
-    shapely.prepare(walls)  # the same object each time for one map: prepared once
+    if walls is None:
+        walls = blocked_squares(grid.blocked, res, origin)
+        shapely.prepare(walls)
     length = 0.0
     for i, pose in enumerate(poses):
         assert not walls.intersects(body(vehicle, pose)), ("pose", i, pose)
