@@ -56,11 +56,20 @@ SPACE_CHECKS: dict = {}
 
 
 def _register_pose_checks() -> None:
-    """The pose space's problems and its independent validator (tests/test_hybrid_astar.py, shapely)."""
-    import test_hybrid_astar as poses
+    """The pose space's problems and its independent validator (shapely, tests/pose_oracle.py): Hybrid A*'s
+    (tests/test_hybrid_astar.py), and a state lattice's, whose vehicle carries a control set
+    (tests/test_state_lattice.py)."""
+    import test_hybrid_astar as hybrid
+    import test_state_lattice as lattice
 
-    SPACE_CHECKS["poses"] = (poses.conformance_problems, poses.check_pose_conformance, poses.SAMPLE_PROBLEM,
-                             poses.kernel_problems, poses.check_pose_kernel_matches_reference)
+    def suite(spec: AlgorithmSpec):
+        return lattice if "lattice" in spec.reads else hybrid
+
+    # A state lattice has no compiled engine yet: the kernel checks are Hybrid A*'s.
+    SPACE_CHECKS["poses"] = (lambda spec: suite(spec).conformance_problems(spec),
+                             lambda spec, backend, problem: suite(spec).check_pose_conformance(spec, backend, problem),
+                             lambda spec: suite(spec).sample_problem(spec),
+                             hybrid.kernel_problems, hybrid.check_pose_kernel_matches_reference)
 
 
 _register_pose_checks()
@@ -371,8 +380,9 @@ def test_a_toy_algorithm_registered_alone_is_validated_run_and_checked(toy):
     grid = gridnav.Grid(np.zeros((4, 4), dtype=bool))
     # Validated from its declaration: 8 neighbours, corner cutting and costs are refused.
     # neighbourhood 8, corner rules 'one' and 'always', the options it does not read (heuristic, weight,
-    # nodes, sight_clearance, and the kinematic family's vehicle, heading_bins, goal_tolerance), cell costs
-    assert check_refusals(toy) == 11
+    # nodes, sight_clearance, the kinematic family's vehicle, heading_bins, goal_tolerance, the lattice family's
+    # allow_reverse), cell costs
+    assert check_refusals(toy) == 12
     with pytest.raises(gridnav.InvalidRequestError, match="has no compiled kernel"):
         gridnav.Planner(grid, algorithm=toy.name, neighborhood=4, backend="numba")
     with pytest.raises(gridnav.InvalidRequestError, match="cannot record a trace"):
@@ -490,8 +500,8 @@ def test_the_conformance_checks_catch_a_deliberate_bug_in_each_algorithm(name, b
     problem = (blocked, None, (0, 0), (3, 3), {"algorithm": name, "neighborhood": spec.neighborhoods[-1],
                                                "corner_cutting": spec.corner_rules[0]})
     checks = SPACE_CHECKS.get(spec.spaces[0], ())
-    if len(checks) > 2:  # a space with its own problems brings one that has a path
-        problem = checks[2]
+    if len(checks) > 2:  # a space with its own problems brings one that has a path, for the algorithm
+        problem = checks[2](spec)
     check_conformance(spec, backend, problem)  # the honest implementation passes
     honest = cls.search
     grid = gridnav.Grid(blocked)
@@ -524,7 +534,7 @@ def test_the_kernel_check_catches_a_kernel_that_differs_from_its_reference(name,
                                                "corner_cutting": spec.corner_rules[0]})
     checks = SPACE_CHECKS.get(spec.spaces[0], ())
     if len(checks) > 2:  # a space with its own problems brings one that has a path
-        problem = checks[2]
+        problem = checks[2](spec)
     check_kernel_matches_reference(problem)
     honest = cls.search
 
