@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from .._kernels._jit import njit
-from .._kernels.driver import NO_BUDGET, _WorkspacePool, load_kernels, needs_loading
+from .._kernels.driver import NO_BUDGET, PAGE, _WorkspacePool, load_kernels, needs_loading
 from .._kernels.heap import ROOT, heap_rows
 from .._kernels.layout import FOUND, FULL, LIMIT_REACHED, NO_PATH, PAUSED, RUNNING
 from .._kernels.open_list import OL_F, OL_H, OL_HOT, OL_SIZE, ol_empty, ol_flush, ol_new, ol_pop, ol_push
@@ -329,6 +329,12 @@ class _Workspace:
     @property
     def nbytes(self) -> int:
         return int(sum(getattr(self, name).nbytes for name in self.__slots__ if name != "keys_i"))
+
+    def map_pages(self) -> None:
+        """Have the system map the pages of the zeroed arrays now (the driver's ``Workspace.map_pages``: the
+        first query then pays no page faults for them)."""
+        for array in (self.index, self.nodes_i, self.nodes_f):
+            array.reshape(-1).view(np.uint8)[::PAGE] = 0
 
 
 class HybridAStarKernel(HybridAStar, _WorkspacePool):
