@@ -201,9 +201,9 @@ def test_a_toy_space_runs_through_the_planner_and_the_pipeline(toy_space):
 
 def test_a_toy_space_gets_the_refusals_and_the_conformance_checks(toy_space):
     # Refused from its declaration: the options it does not read (it has its own moves: no
-    # neighborhood, corner_cutting, heuristic, weight, nodes, sight_clearance, vehicle, heading_bins or
-    # goal_tolerance), and cell costs.
-    assert check_refusals(toy_space) == 10
+    # neighborhood, corner_cutting, heuristic, weight, nodes, sight_clearance, vehicle, heading_bins,
+    # goal_tolerance or allow_reverse), and cell costs.
+    assert check_refusals(toy_space) == 11
 
     @settings(max_examples=150)
     @given(test_conformance.problems(toy_space))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -100,6 +100,8 @@ def polylines(draw):
 @pytest.mark.skipif(NODE is None, reason="node is absent: the page's JavaScript is run by Node.js here")
 @settings(max_examples=30, deadline=None)
 @given(st.lists(polylines(), min_size=1, max_size=20))
+@example([[[0.0, 0.0], [0.0, 7.034134976880066e-193]]])  # the squared length underflowed to 0: division by zero
+@example([[[0.0, 0.0], [1e200, -1e200]]])  # and overflows
 def test_the_page_saves_the_orientations_the_library_writes(paths):
     """wire.js pathOrientations, run by Node, gives gridnav.io.paths.path_message's quaternions to the last bit."""
     from gridnav.io.paths import path_message

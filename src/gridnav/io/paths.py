@@ -247,6 +247,10 @@ def _facing(dx: float, dy: float) -> tuple[float, float, float, float]:
     ``facing`` (``viewer/static/wire.js``) does the same operations.
     """
     length = math.sqrt(dx * dx + dy * dy)
+    if length == 0.0 or length == math.inf:  # the squares under- or overflowed: scale the direction first
+        m = max(abs(dx), abs(dy))
+        dx, dy = dx / m, dy / m
+        length = math.sqrt(dx * dx + dy * dy)
     c, s = dx / length, dy / length
     if c >= 0:
         qw = math.sqrt((1 + c) / 2)

@@ -90,7 +90,13 @@ export function pathOrientations(points) {
 }
 
 function facingOf(dx, dy) {
-  const length = Math.sqrt(dx * dx + dy * dy);
+  let length = Math.sqrt(dx * dx + dy * dy);
+  if (length === 0 || length === Infinity) {  // the squares under- or overflowed: scale the direction first
+    const m = Math.max(Math.abs(dx), Math.abs(dy));
+    dx /= m;
+    dy /= m;
+    length = Math.sqrt(dx * dx + dy * dy);
+  }
   const c = dx / length;
   const s = dy / length;
   if (c >= 0) {
