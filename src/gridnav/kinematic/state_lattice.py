@@ -46,7 +46,7 @@ from ..grid import Grid
 from ..result import PlanResult, PlanStatus, outcome
 from ..spaces import PoseSpace
 from .footprint import cost_factor, path_first_collision
-from .hybrid_astar import HybridAStar, _wrap
+from .hybrid_astar import HybridAStar, _dubins_samples, _reeds_shepp_samples, _wrap
 
 __all__ = ["StateLattice", "RESOLUTION_TOLERANCE"]
 
@@ -237,16 +237,9 @@ class StateLattice(HybridAStar):
         return self._turn_drive_turn(pose, goal)
 
     def _curve_expansion(self, pose, goal):
-        from .curves import dubins as dubins_core
-        from .curves import reeds_shepp as rs_core
-
-        if self.reverses:
-            path = rs_core.reeds_shepp_path(pose, goal, self.radius)
-            poses, directions = rs_core.sample(path, self.res)
-        else:
-            path = dubins_core.dubins_path(pose, goal, self.radius)
-            poses, directions = dubins_core.sample(path, self.res)
-        length = float(sum(abs(s) for s in path[1]))
+        """Hybrid A*'s sampled Reeds-Shepp (Dubins) curve at the set's radius, priced as a lattice's."""
+        sample = _reeds_shepp_samples if self.reverses else _dubins_samples
+        poses, directions, length = sample(tuple(pose), tuple(goal), self.radius, self.res)
         return self._shot(poses, directions, goal, length)
 
     def _turn_drive_turn(self, pose, goal):
