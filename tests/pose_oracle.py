@@ -20,6 +20,11 @@ from shapely import affinity
 from shapely.geometry import Point, Polygon, box
 
 INTERPOLATED = 10  # poses checked inside each step, besides its two ends
+# How far a curve's end may turn from its goal (docs/kinematic.md, "Curves": segments under 1e-10 radii count
+# as none, five of them at most). A goal pose within that of the last pose searched, the start turned by 1e-10
+# rad say, is reached by a curve of no length: the path ends on that pose, then the goal, the same point and
+# headings this close. Allowed at the path's end only; anywhere else a car's path never turns in place.
+END_TURN = 5e-10
 
 
 def blocked_squares(blocked: np.ndarray, resolution: float, origin) -> shapely.Geometry:
@@ -127,7 +132,8 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
         chord = math.hypot(b[0] - a[0], b[1] - a[1])
         if chord == 0.0:
             if not turn_in_place:
-                assert abs(turn) < 1e-12, ("a turn in place", i)  # a cusp's pose, twice
+                limit = END_TURN if i == len(poses) - 2 else 1e-12  # a cusp's pose, twice; or the goal (END_TURN)
+                assert abs(turn) < limit, ("a turn in place", i)
             for k in range(1, INTERPOLATED + 1):  # the body swept about the reference point
                 q = between(a, b, k / (INTERPOLATED + 1))
                 assert not walls.intersects(body(vehicle, q)), ("turning in place", i, q)

@@ -302,13 +302,15 @@ def sample_problem(spec):
 
 
 @pytest.mark.parametrize("motion", ["reeds_shepp", "dubins"])
-def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_path_s_end(motion):
+@pytest.mark.parametrize("yaw", [1.818492177152924e-155, 1e-10, -1e-10])
+def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_path_s_end(motion, yaw):
     """A conformance example: yaw 1.8e-155 against 0 is a curve of no length; the path was the start alone,
-    so it did not end on the goal pose. It is the start, then the goal."""
+    so it did not end on the goal pose. It is the start, then the goal: the same pose to the curves'
+    precision (docs/kinematic.md), which the validator takes at the path's end and nowhere else."""
     vehicle = gridnav.Vehicle(footprint=[(-0.1, -0.1), (0.2, -0.1), (0.2, 0.1), (-0.1, 0.1)], min_turning_radius=0.3,
                               motion=motion)
     grid = gridnav.Grid(np.zeros((36, 48), dtype=bool), resolution=0.05)
-    start, goal = (1.0, 1.0, 1.818492177152924e-155), (1.0, 1.0, 0.0)
+    start, goal = (1.0, 1.0, yaw), (1.0, 1.0, 0.0)
     result = gridnav.plan(grid, start, goal, algorithm="hybrid_astar", vehicle=vehicle)
     assert result.found and result.path.tolist() == [list(start), list(goal)]
     check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal)

@@ -355,7 +355,8 @@ def lattice_costs(vehicle, poses, directions, allow_reverse) -> list[float]:
     the path: a run of the control set's primitives (each matched pose by pose, forwards, or backwards from
     the opposite heading), priced as Nav2's NodeLattice::getTraversalCost does, then a tail (the analytic
     curve) priced step by step: its arc length, times non_straight_penalty where it turns, times
-    reverse_penalty backwards; a turn in place rotation_penalty cells per 2 pi / headings turned. (A curve's
+    reverse_penalty backwards; a turn in place rotation_penalty cells per 2 pi / headings turned (none for a car,
+    whose pose twice is a cusp or the goal within the curves' precision). (A curve's
     first steps may be a primitive's poses too: both readings are listed.)"""
     cs = vehicle.control_set
     res, n = cs.grid_resolution, cs.num_of_headings
@@ -379,8 +380,9 @@ def lattice_costs(vehicle, poses, directions, allow_reverse) -> list[float]:
             a, b = poses[j], poses[j + 1]
             turn = abs(math.remainder(b[2] - a[2], 2 * math.pi))
             chord = math.hypot(b[0] - a[0], b[1] - a[1])
-            if chord == 0.0:
-                cost += vehicle.rotation_penalty * res * turn / (2 * math.pi / n)
+            if chord == 0.0:  # a car's is a cusp or the goal within the curves' precision: no motion
+                if cs.motion_model != "ackermann":
+                    cost += vehicle.rotation_penalty * res * turn / (2 * math.pi / n)
                 continue
             arc = chord if turn < 1e-12 else chord * (turn / 2) / math.sin(turn / 2)
             cost += arc * (vehicle.non_straight_penalty if turn >= 1e-12 else 1.0) * (
@@ -415,3 +417,15 @@ def lattice_costs(vehicle, poses, directions, allow_reverse) -> list[float]:
         return totals
 
     return readings(0, None)
+
+
+@pytest.mark.parametrize("yaw", [1e-10, -1e-10, 0.0])
+def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_ends_the_path_on_the_goal(yaw):
+    """A conformance example: an ackermann lattice from (1, 1, 0) to the same point at yaw 1e-10 has a curve of
+    no length (the curves' precision), so the path is the start, then the goal pose: no motion, no cost."""
+    cs = gridnav.lattice.generate("ackermann", turning_radius=0.5, grid_resolution=RES)
+    grid = gridnav.Grid(np.zeros((40, 40), dtype=bool), resolution=RES)
+    start, goal = (1.0, 1.0, 0.0), (1.0, 1.0, yaw)
+    result = plan_checked(grid, start, goal, cs)
+    assert result.found and result.path.tolist()[0] == list(start) and result.path.tolist()[-1] == list(goal)
+    assert result.length == 0.0 and result.cost == 0.0

@@ -294,8 +294,12 @@ class StateLattice(HybridAStar):
             turn = abs(_wrap(b[2] - a[2]))
             chord = math.hypot(b[0] - a[0], b[1] - a[1])
             factor = self.factor((float(b[0]), float(b[1]), float(b[2])))
-            if chord == 0.0:  # a turn in place: rotation_penalty cells of travel per heading bin turned
-                cost += vehicle.rotation_penalty * self.res * factor * turn / self.bin_size
+            if chord == 0.0:
+                # A turn in place: rotation_penalty cells of travel per heading bin turned. A car's curve has
+                # none: its pose twice is a cusp, or the goal within the curves' precision of the pose (5e-10
+                # rad: docs/kinematic.md), which costs nothing, as its curve has no length.
+                if self.control_set.motion_model != "ackermann":
+                    cost += vehicle.rotation_penalty * self.res * factor * turn / self.bin_size
                 continue
             step = chord if turn < 1e-12 else chord * (0.5 * turn) / math.sin(0.5 * turn)
             step *= factor
