@@ -17,6 +17,7 @@ import pytest
 import yaml
 
 import gridnav
+import gridnav.lattice
 from gridnav import PlanStatus, Vehicle
 from gridnav.errors import InvalidRequestError, OutOfBoundsError
 
@@ -151,6 +152,9 @@ BAD = {
     "a simplified pose path": (["--simplify"], "--simplify applies to cells"),
     "an unknown algorithm for poses": (["--algorithm", "astar"], "reads no vehicle option"),
     "a start off the map": (["--start-pose", "50,0,0"], "start"),
+    "a tolerance of one number": (["--pose-tolerance", "0.2"], "is not a pose tolerance"),
+    "a negative tolerance": (["--pose-tolerance", "0.2,-0.1"], "goal_tolerance must be"),
+    "a round robot's goal tolerance": (["--goal-tolerance", "0.2"], "--pose-tolerance M,RAD"),
 }
 
 
@@ -173,10 +177,43 @@ def test_bad_pose_options_one_line_exit_2_no_file(tmp_path, capsys, case):
     (["--start-xy", "0,0", "--goal-xy", "1,0", "--robot-radius", "0.1", "--reverse"], "--reverse applies to"),
     (["--start", "1,1", "--goal", "2,2", "--turning-radius", "0.3"], "--turning-radius applies to"),
     (["--start-xy", "0,0", "--goal-pose", "1,0,0"], "not several"),
+    (["--start-xy", "0,0", "--goal-xy", "1,0", "--robot-radius", "0.1", "--pose-tolerance", "0.1,0.1"],
+     "--pose-tolerance applies to"),
 ])
 def test_pose_options_go_together(capsys, args, words):
     code, _, err = run_cli(["plan", MAP, *args], capsys)
     assert code == 2 and words in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("control_set", [False, True], ids=["hybrid_astar", "state_lattice"])
+def test_a_pose_tolerance_is_the_search_s_goal_tolerance(tb3, capsys, control_set):
+    """--pose-tolerance M,RAD is the search's goal_tolerance: the CLI's path is the API's with goal_tolerance=(M,
+    RAD), pose for pose, and it ends within the tolerance (the validator checks). A forward-only car cannot turn
+    round between the pillars to face back exactly (NO_PATH) but can end within 0.25 m and 0.4 rad of it."""
+    tolerance = (0.25, 0.4)
+    if control_set:
+        start, goal = FORWARD
+        vehicle = Vehicle(footprint=FOOTPRINT, control_set=gridnav.lattice.load_control_set(
+            gridnav.examples.path("nav2_lattice/diff_0.5m_5cm.json")))
+        args = ["plan", MAP, "--start-pose", ",".join(map(repr, start)), "--goal-pose", ",".join(map(repr, goal)),
+                "--footprint", FOOTPRINT_TEXT, "--control-set", "example:nav2_lattice/diff_0.5m_5cm.json"]
+        options = {"algorithm": "state_lattice"}
+        rules = dict(radius=None, turn_in_place=True, max_step=0.05 * math.sqrt(2), curvature_slack=2e-3,
+                     junctions=True)
+    else:
+        start, goal = START, GOAL
+        vehicle = Vehicle(footprint=FOOTPRINT, min_turning_radius=0.3, motion="dubins")
+        args = pose_args(start, goal, "--footprint", FOOTPRINT_TEXT, reverse=False)
+        options, rules = {"algorithm": "hybrid_astar"}, {}
+    code, printed, err = run_cli(args + ["--pose-tolerance", "0.25,0.4", "--json"], capsys)
+    assert code == 0, err
+    record = json.loads(printed)
+    expected = gridnav.plan(tb3, start, goal, vehicle=vehicle, goal_tolerance=tolerance, **options)
+    assert expected.found and np.asarray(record["poses"]).tolist() == expected.path.tolist()
+    check_pose_path(tb3, vehicle, record["poses"], record["directions"], tuple(record["poses"][0]), goal, tolerance,
+                    **rules)
+    if not control_set:
+        assert gridnav.plan(tb3, start, goal, vehicle=vehicle, **options).status is PlanStatus.NO_PATH
 
 
 def test_a_map_without_resolution_is_refused_for_poses_with_the_fix(capsys):

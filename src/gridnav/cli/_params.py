@@ -120,6 +120,8 @@ CELL = PairType("R,C", parse_integer, "a cell", "ROW,COL in decimal digits, e.g.
 POINT = PairType("X,Y", parse_number, "a point", "X,Y in metres, e.g. -1.5,0.25")
 POSE = PairType("X,Y,YAW", parse_number, "a pose",
                 "X,Y,YAW in metres and radians counter-clockwise from +x, e.g. -1.5,0.25,3.14", count=3)
+POSE_TOLERANCE = PairType("M,RAD", parse_number, "a pose tolerance",
+                          "METRES,RADIANS, how near the goal pose's position and yaw, e.g. 0.1,0.2")
 FOOTPRINT = PointsType("a footprint", "X,Y;X,Y;X,Y;... in metres in the robot frame (x forward, y left), e.g. "
                        "\"-0.2,-0.15;0.3,-0.15;0.3,0.15;-0.2,0.15\"")
 

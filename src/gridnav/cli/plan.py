@@ -10,7 +10,7 @@ import click
 from ..io.bagfiles import WRITE_SUFFIXES
 from ..robot.costmap import DEFAULT_COST_SCALING
 from ._group import EXIT_NO_PATH, EXIT_OK, cli
-from ._params import (CELL, FOOTPRINT, MAP, POINT, POSE, Integer, Number, check_suffix, load_grid, map_inputs,
+from ._params import (CELL, FOOTPRINT, MAP, POINT, POSE, POSE_TOLERANCE, Integer, Number, check_suffix, load_grid, map_inputs,
                       map_options, planning_options, reserve_outputs)
 
 # --out formats by suffix (gridnav.io.paths), and --plot formats (gridnav.viz; .gif animates the search).
@@ -60,6 +60,9 @@ CROPS = ("known", "path")
                    "angle_quantization_bins) [default: 72].")
 @click.option("--goal-tolerance", type=Number(min=0), default=None,
               help="Metres: a blocked or unreachable goal moves to the nearest reachable free cell this close.")
+@click.option("--pose-tolerance", type=POSE_TOLERANCE, default=None,
+              help="M,RAD. With --start-pose: the path may end within M metres and RAD radians of the goal pose "
+                   "(Nav2's xy and yaw goal tolerances) [default: exactly on it].")
 @click.option("--start-escape", type=Number(min=0), default=None,
               help="Metres: a start inside the inflated zone moves to the nearest safe cell this close.")
 @click.option("--inflation-radius", type=Number(min=0), default=None,
@@ -90,7 +93,8 @@ CROPS = ("known", "path")
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
 def plan_command(map_path: Path, topic, message, start, goal, scen, index, start_xy, goal_xy, robot_radius,
-                 start_pose, goal_pose, footprint, turning_radius, reverse, control_set, heading_bins, goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
+                 start_pose, goal_pose, footprint, turning_radius, reverse, control_set, heading_bins, pose_tolerance,
+                 goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
                  smooth, clearance, include_search, inflated_map, as_json, out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), from --start-xy to --goal-xy (metres), or a vehicle's
     drivable poses from --start-pose to --goal-pose.
@@ -119,7 +123,7 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         raise click.UsageError("Missing option '--start' and '--goal' (cells), '--start-xy' and '--goal-xy' (metres), "
                                "or '--start-pose' and '--goal-pose' (poses)")
     vehicle_options = {"--footprint": footprint, "--turning-radius": turning_radius, "--reverse": reverse or None,
-                       "--control-set": control_set, "--heading-bins": heading_bins}
+                       "--control-set": control_set, "--heading-bins": heading_bins, "--pose-tolerance": pose_tolerance}
     if not pose_form:
         given = [name for name, value in vehicle_options.items() if value is not None]
         if given:
@@ -145,12 +149,17 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
                                             ("--include-search", include_search or None)) if value is not None]
         if refused:
             verb = "applies" if len(refused) == 1 else "apply"
+            fix = ("; a pose search ends near its goal with --pose-tolerance M,RAD" if goal_tolerance is not None
+                   else " (a pose path is drivable as it is)")
             raise click.UsageError(f"{', '.join(refused)} {verb} to cells or --start-xy/--goal-xy, not to a vehicle's "
-                                   "poses (a pose path is drivable as it is)")
+                                   f"poses{fix}")
         if (footprint is None) == (robot_radius is None):
             raise click.UsageError("--start-pose/--goal-pose need the vehicle's shape: --footprint \"X,Y;X,Y;...\" "
                                    "or --robot-radius R (a round vehicle), one of them")
         from ..kinematic.vehicle import Vehicle
+
+        if pose_tolerance is not None:  # a negative part is the search's typed error naming it: exit 2
+            plan_options["goal_tolerance"] = pose_tolerance
 
         if control_set is not None:
             lattice_refused = [name for name, value in (("--turning-radius", turning_radius),
