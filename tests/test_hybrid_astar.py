@@ -423,14 +423,12 @@ def test_a_dubins_car_cannot_park_nose_out_in_a_dead_end_and_reeds_shepp_backs_i
     assert np.asarray(backed.extras["directions"])[-1] == -1  # it arrives in reverse
 
 
-@pytest.mark.xfail(strict=True, reason="a pose within d / 2 of a wall (2.5 cm for a one-cell straight step) has no "
-                   "free primitive, so the search says NO_PATH where the straight along the wall is a path")
 def test_driving_straight_along_a_wall_one_centimetre_away_is_found():
     """The car 1 cm from a wall (y >= 1 m blocked), the goal 2.5 m straight ahead: the straight keeps the 1 cm all
     along (the validator passes it sampled every centimetre, and at that spacing the contract's step rule grows each
-    end by 5 mm only). The search cuts its primitives into one-cell steps, each grown by 2.5 cm, finds no successor
-    of the start and answers NO_PATH after one expansion (found with bench/hybrid_astar.py: a start 1.5 cm from a
-    wall on AR0011SR that pathplanning solved)."""
+    end by 5 mm only). The search cut its primitives into one-cell steps, each grown by 2.5 cm, found no successor
+    of the start and answered NO_PATH after one expansion (found with bench/hybrid_astar.py: a start 1.5 cm from a
+    wall on AR0011SR that pathplanning solved); a step refused at its start is now checked in pieces."""
     blocked = np.zeros((40, 80), dtype=bool)
     blocked[:20] = True
     grid = gridnav.Grid(blocked, resolution=RES)
@@ -440,6 +438,49 @@ def test_driving_straight_along_a_wall_one_centimetre_away_is_found():
     check_pose_path(grid, TURTLEBOT_CAR, straight, np.ones(251, dtype=np.int8), start, goal)
     result = plan_checked(grid, start, goal, vehicle=TURTLEBOT_CAR)
     assert result.status is PlanStatus.FOUND, (result.status, result.expanded)
+
+
+@pytest.mark.parametrize("motion", ["reeds_shepp", "dubins"])
+def test_parking_nose_first_five_millimetres_from_a_wall_is_found(motion):
+    """The goal faces a wall (y >= 3 m blocked) with the car's nose 5 mm from it, the start 1.5 m back facing it:
+    the straight in is free (the validator passes it sampled every centimetre), but its last one-cell step grown
+    by 2.5 cm at the goal touches the wall, so the curve was refused (but by the luck of a last step under 1 cm) and
+    no primitive can end there exactly: the curve's last step is cut in pieces when refused."""
+    blocked = np.zeros((80, 80), dtype=bool)
+    blocked[:20] = True
+    grid = gridnav.Grid(blocked, resolution=RES)
+    vehicle = gridnav.Vehicle(footprint=TURTLEBOT_CAR.footprint, min_turning_radius=0.5, motion=motion)
+    goal = (2.0, 3.0 - 0.25 - 0.005, math.pi / 2)
+    start = (2.0, goal[1] - 1.5, math.pi / 2)
+    result = plan_checked(grid, start, goal, vehicle=vehicle)
+    assert result.status is PlanStatus.FOUND, (result.status, result.expanded)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cells=st.lists(st.tuples(st.integers(0, 11), st.integers(0, 11)), min_size=1, max_size=10),
+       x=st.floats(0.1, 0.5), y=st.floats(0.1, 0.5), yaw=st.floats(-math.pi, math.pi),
+       motion=st.sampled_from(["reeds_shepp", "dubins"]),
+       footprint=st.sampled_from([[(-0.06, -0.04), (0.08, -0.04), (0.08, 0.04), (-0.06, 0.04)],
+                                  [(-0.16, -0.01), (0.16, -0.01), (0.16, 0.01), (-0.16, 0.01)]]))
+def test_every_successor_near_walls_is_free_by_the_validator(cells, x, y, yaw, motion, footprint):
+    """Poses among scattered blocked cells, many within a step's margin of one: every primitive the search takes
+    from them (cut in halves where the step rule refuses it whole) keeps the body clear of every blocked square,
+    checked by the validator, not the library's geometry."""
+    from gridnav.kinematic.hybrid_astar import HybridAStar
+    from gridnav.registry import resolve
+
+    blocked = np.zeros((12, 12), dtype=bool)
+    for r, c in cells:
+        blocked[r, c] = True
+    grid = gridnav.Grid(blocked, resolution=RES)
+    vehicle = gridnav.Vehicle(footprint=footprint, min_turning_radius=0.2, motion=motion)  # a bar sweeps far
+    pose = (x, y, yaw)
+    walls = blocked_squares(blocked, RES, (0.0, 0.0))
+    assume(not walls.intersects(body(vehicle, pose)))
+    _, options = resolve(algorithm="hybrid_astar", vehicle=vehicle)
+    for _, end, poses, direction, _ in HybridAStar(grid, options).successors(pose):
+        path = np.vstack([pose, poses])
+        check_pose_path(grid, vehicle, path, np.full(len(path), direction), pose, tuple(path[-1]), walls=walls)
 
 
 @pytest.mark.kernel

@@ -21,7 +21,9 @@ autonomous driving" (STAIR 2008), with the knobs of Nav2's Smac Hybrid-A* planne
    ``HybridMotionTable`` the arcs turn by a whole number of heading bins, at least the angle whose
    chord is a cell's diagonal, so each primitive leaves its cell; the straight is as long as that
    chord. A primitive is cut into steps at most one cell long, each checked by the footprint rule
-   (both ends grown by half the distance any body point travels in it: ``docs/contract.md``).
+   (both ends grown by half the distance any body point travels in it: ``docs/contract.md``); a step
+   refused at its start, and the analytic curve's last step, are checked again in pieces along the
+   motion (:func:`free_step`).
 5. Cost of a primitive (Nav2's ``NodeHybrid::getTraversalCost``): its length in metres times the
    cell-cost factor at its end (``1 + cost_penalty * (c / c_min - 1)``), times
    ``non_straight_penalty`` for an arc (plus ``change_penalty`` when the arc follows a different
@@ -60,7 +62,7 @@ from ..result import PlanStatus, outcome
 from ..spaces import PoseSpace
 from .curves import dubins as dubins_core
 from .curves import reeds_shepp as rs_core
-from .footprint import cost_factor, path_first_collision
+from .footprint import FIRST_BLOCKED, cost_factor, pose_code, segment_code, step_dilation
 
 __all__ = ["HybridAStar", "ANALYTIC_EXPANSION_RATIO", "PRIMITIVES", "drive"]
 
@@ -75,6 +77,14 @@ PRIMITIVE_STEERING = np.array([s for s, _ in PRIMITIVES], dtype=np.int64)
 PRIMITIVE_DIRECTION = np.array([d for _, d in PRIMITIVES], dtype=np.int64)
 
 _TWO_PI = 2.0 * math.pi
+
+# A step the footprint's step rule refuses at its start (a pose nearer a wall than half the step's travel, 2.5 cm
+# for a 5 cm cell), and the analytic curve's last step into the goal, are checked again in pieces from the start,
+# a refused piece halved, down to 1 / 2**SPLIT_DEPTH of the step (each piece by the same rule, its ends grown by
+# half its own travel): such a pose still has the successors the rule proves free, and a goal that near a wall
+# its curve. A step refused at its end only (towards a wall: most refusals) is not cut, which would cost several
+# checks each time for a pose only a little nearer the wall.
+SPLIT_DEPTH = 3
 
 # The search's numbers, one float64 array (``HybridAStar.params``) the compiled steps below take.
 (P_RES, P_OX, P_OY, P_RADIUS, P_BIN_SIZE, P_NON_STRAIGHT, P_CHANGE, P_REVERSE, P_TOL_M, P_TOL_RAD,
@@ -157,12 +167,56 @@ def primitive_poses(params, ints, pose, index, poses, cells, lengths):
 
 
 @njit(cache=True)
+def free_step(tables, params, pose, a, b, steering, signed_length, length, into_goal):
+    """Whether the step driven from ``pose`` (metres; ``a`` is it in cells, ``b`` the step's end in cells) for
+    ``signed_length`` metres at ``steering`` is free by the footprint's step rule (``length``: its path length in
+    cells, or -1 for the rule's bound from the two poses): whole, or else (when its start is what the rule refuses,
+    or ``into_goal``) piece by piece from its start, each piece free by the rule, a refused piece halved (down to
+    1 / 2**SPLIT_DEPTH of the step) until it passes."""
+    if segment_code(tables, a[0], a[1], a[2], b[0], b[1], b[2], length) < FIRST_BLOCKED:
+        return True
+    if signed_length == 0.0:
+        return False
+    whole = step_dilation(tables, a[0], a[1], a[2], b[0], b[1], b[2], length)
+    if not into_goal and pose_code(tables, a[0], a[1], a[2], whole, False) < FIRST_BLOCKED:
+        return False  # refused at its end only: a step towards a wall, the usual refusal, not cut
+    # Every piece is grown by at least the finest's dilation (the dilation is linear in the travel), so an end
+    # that collides grown by that refuses the step at once.
+    finest = whole * 0.5 ** SPLIT_DEPTH
+    if (pose_code(tables, b[0], b[1], b[2], finest, False) >= FIRST_BLOCKED
+            or pose_code(tables, a[0], a[1], a[2], finest, False) >= FIRST_BLOCKED):
+        return False
+    res, ox, oy, radius = params[P_RES], params[P_OX], params[P_OY], params[P_RADIUS]
+    done, piece = 0.0, 0.5  # the step is free from its start to ``done`` (a fraction); pieces of ``piece`` next
+    ua, va, ta = a[0], a[1], a[2]
+    while done < 1.0:
+        end = done + piece
+        if end == 1.0:
+            ub, vb, tb = b[0], b[1], b[2]
+        else:
+            x, y, yaw = drive(pose, steering, end * signed_length, radius)
+            ub, vb, tb = (x - ox) / res, (y - oy) / res, yaw
+        if segment_code(tables, ua, va, ta, ub, vb, tb, piece * abs(signed_length) / res) < FIRST_BLOCKED:
+            done = end
+            ua, va, ta = ub, vb, tb
+        elif piece > 0.5 ** (SPLIT_DEPTH - 0.5):
+            piece *= 0.5
+        else:
+            return False
+    return True
+
+
+@njit(cache=True)
 def free_primitive(tables, params, ints, pose, index, poses, cells, lengths):
-    """:func:`primitive_poses`, then the footprint's step rule on each piece: ``pieces`` when every piece is
-    free, else -1."""
+    """:func:`primitive_poses`, then :func:`free_step` on each piece: ``pieces`` when every piece is free, else
+    -1."""
     pieces = primitive_poses(params, ints, pose, index, poses, cells, lengths)
-    if path_first_collision(tables, cells[:pieces + 1], lengths[:pieces]) >= 0:
-        return -1
+    steering = PRIMITIVE_STEERING[index]
+    signed = PRIMITIVE_DIRECTION[index] * (params[P_STRAIGHT_STEP] if steering == 0 else params[P_ARC_STEP])
+    for i in range(pieces):
+        if not free_step(tables, params, (poses[i, 0], poses[i, 1], poses[i, 2]), cells[i], cells[i + 1], steering,
+                         signed, lengths[i], False):
+            return -1
     return pieces
 
 
@@ -226,8 +280,15 @@ def curve_cost(tables, params, poses, directions, goal, parent_index):
     cells = np.empty((n, 3))
     for i in range(n):
         cells[i, 0], cells[i, 1], cells[i, 2] = (poses[i, 0] - ox) / res, (poses[i, 1] - oy) / res, poses[i, 2]
-    if path_first_collision(tables, cells, np.zeros(0)) >= 0:
-        return False, 0.0
+    for i in range(n - 1):
+        turn = _wrap(poses[i + 1, 2] - poses[i, 2])
+        chord = math.hypot(poses[i + 1, 0] - poses[i, 0], poses[i + 1, 1] - poses[i, 1])
+        # Between two samples the curve is one arc at the radius or one straight (every junction is a sample).
+        steering = 0 if abs(turn) < 1e-12 else (1 if turn * directions[i + 1] > 0 else -1)
+        arc = chord if steering == 0 else chord * (0.5 * abs(turn)) / math.sin(0.5 * abs(turn))
+        if not free_step(tables, params, (poses[i, 0], poses[i, 1], poses[i, 2]), cells[i], cells[i + 1], steering,
+                         directions[i + 1] * arc, -1.0, i == n - 2):
+            return False, 0.0
     poses[n - 1, 0], poses[n - 1, 1], poses[n - 1, 2] = goal
     cost = 0.0
     previous = parent_index
