@@ -36,6 +36,17 @@ def free(grid, vehicle, pose) -> bool:
     return walls.distance(body(vehicle, pose)) > 1e-6 * grid.resolution
 
 
+def cusps(poses) -> int:
+    """Changes between driving forward and in reverse, read off the poses: the sign of each step along the mean
+    heading of its two poses."""
+    poses = np.asarray(poses)
+    step = np.diff(poses[:, :2], axis=0)
+    mean = poses[:-1, 2] + np.remainder(np.diff(poses[:, 2]) + math.pi, 2 * math.pi) / 2 - math.pi / 2
+    along = np.sign(step[:, 0] * np.cos(mean) + step[:, 1] * np.sin(mean))
+    along = along[np.hypot(step[:, 0], step[:, 1]) > 0]
+    return int(np.count_nonzero(along[1:] != along[:-1]))
+
+
 def plan_checked(grid, start, goal, vehicle=CAR, **options):
     result = gridnav.plan(grid, start, goal, algorithm="hybrid_astar", vehicle=vehicle, max_expansions=LIMIT,
                           **options)
@@ -43,6 +54,7 @@ def plan_checked(grid, start, goal, vehicle=CAR, **options):
         walked = check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal,
                                  options.get("goal_tolerance"))
         assert result.length == pytest.approx(walked, rel=1e-9, abs=1e-12)
+        assert result.turns == cusps(result.path)
         assert result.cost >= result.length * (1 - 1e-12)  # every penalty and cost factor is >= 1
         assert 1 <= result.expanded <= result.visited
     else:
@@ -83,6 +95,7 @@ def test_out_of_a_dead_end_needs_reverse():
     result = plan_checked(grid, start, goal)
     assert result.status is PlanStatus.FOUND
     assert (np.asarray(result.extras["directions"]) == -1).any()
+    assert result.to_dict()["turns"] == result.turns == 0  # straight out backwards: no change of direction
 
 
 def test_goal_behind_the_start_dubins_drives_forward_only():
@@ -90,6 +103,7 @@ def test_goal_behind_the_start_dubins_drives_forward_only():
     start, goal = (1.0, 1.0, 0.0), (0.6, 1.0, 0.0)
     result = plan_checked(grid, start, goal, vehicle=DUBINS_CAR)
     assert result.status is PlanStatus.FOUND and (np.asarray(result.extras["directions"]) == 1).all()
+    assert result.turns == 0  # it turns round, but never changes direction
     assert result.length >= gridnav.kinematic.curves.dubins_length(start, goal, 0.3) - 1e-9
 
 
@@ -421,6 +435,7 @@ def test_a_dubins_car_cannot_park_nose_out_in_a_dead_end_and_reeds_shepp_backs_i
     backed = plan_checked(grid, start, goal, vehicle=CAR)
     assert backed.status is PlanStatus.FOUND
     assert np.asarray(backed.extras["directions"])[-1] == -1  # it arrives in reverse
+    assert backed.extras["directions"][0] == 1 and backed.turns >= 1  # after driving in: a cusp at least
 
 
 def test_driving_straight_along_a_wall_one_centimetre_away_is_found():

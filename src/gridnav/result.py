@@ -219,7 +219,13 @@ class PlanResult:
 
     @property
     def turns(self) -> int:
-        """Direction changes along the path (:func:`gridnav.geometry.count_turns`)."""
+        """Direction changes along the path: where a path of cells or points changes direction
+        (:func:`gridnav.geometry.count_turns`); along a path of poses (``extras["directions"]``), where the
+        vehicle changes between forward and reverse, its cusps (its heading turns smoothly along the arcs)."""
+        directions = self._extras.get("directions")
+        if directions is not None:
+            directions = np.asarray(directions)
+            return int(np.count_nonzero(directions[1:] != directions[:-1]))
         return count_turns(self._path)
 
     def to_dict(self) -> dict[str, Any]:
