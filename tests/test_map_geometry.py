@@ -62,3 +62,70 @@ def test_world_planner_on_a_map_without_metres_says_how_to_give_them():
         gridnav.WorldPlanner(ARENA, robot_radius_m=0.2)
     route = gridnav.plan_world(load_map(ARENA, resolution=0.5), (2.25, 2.25), (20.25, 20.25), robot_radius_m=0.5)
     assert route and route.length_m == pytest.approx(route.result.length * 0.5)
+
+
+# ---------------------------------------------------------------- resampling, against shapely's areas
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+def _squares(mask: np.ndarray, res: float, origin):
+    """The closed squares (metres) of the True cells of a map_server-oriented mask (row 0 on top)."""
+    import shapely
+    from shapely.geometry import box
+
+    rows = mask.shape[0]
+    ox, oy = origin
+    return shapely.union_all([box(ox + c * res, oy + (rows - 1 - r) * res, ox + (c + 1) * res, oy + (rows - r) * res)
+                              for r, c in np.argwhere(mask)])
+
+
+@settings(max_examples=30, deadline=None)
+@given(blocked=st.lists(st.lists(st.booleans(), min_size=7, max_size=7), min_size=5, max_size=5),
+       ratio=st.sampled_from([0.5, 1.0, 2.0, 3.0, 0.7, 1.3, 2.6, 0.35]),
+       origin=st.tuples(st.floats(-3, 3), st.floats(-3, 3)), costs=st.booleans())
+def test_a_resampled_map_blocks_all_it_covered_and_no_more(blocked, ratio, origin, costs):
+    """The new blocked squares cover every old blocked square and everything off the old map (area left uncovered:
+    none, to 1e-9 cells); each new blocked square overlaps an old blocked one or the outside by an area, each new
+    free square lies on old free squares only, and its cost is the most of those it covers."""
+    from shapely.geometry import box
+
+    blocked = np.array(blocked)
+    res = 0.05
+    cost = np.arange(1.0, 36.0).reshape(5, 7) if costs else None
+    fine = gridnav.Grid(blocked, cost, resolution=res, origin=origin, unknown=blocked & np.eye(5, 7, dtype=bool))
+    coarse = fine.resampled(res * ratio)
+    new = res * ratio
+    assert coarse.origin == fine.origin and coarse.resolution == new
+    assert coarse.rows * new >= 5 * res * (1 - 1e-9) and coarse.cols * new >= 7 * res * (1 - 1e-9)
+    ox, oy = origin
+    extent = box(ox, oy, ox + 7 * res, oy + 5 * res)
+    old_walls = _squares(blocked, res, origin)
+    new_area = box(ox, oy, ox + coarse.cols * new, oy + coarse.rows * new)
+    new_walls = _squares(coarse.blocked, new, origin)
+    tiny = 1e-9 * res * res * 35
+    assert old_walls.difference(new_walls).area <= tiny
+    assert new_area.difference(extent).difference(new_walls).area <= tiny
+    for r, c in np.ndindex(coarse.shape):
+        square = box(ox + c * new, oy + (coarse.rows - 1 - r) * new, ox + (c + 1) * new, oy + (coarse.rows - r) * new)
+        wall = square.intersection(old_walls).area + square.difference(extent).area
+        if coarse.blocked[r, c]:
+            assert wall > tiny, (r, c)
+        else:
+            assert wall == 0.0 or wall <= tiny, (r, c)
+            if costs:
+                under = [fine.cost[i, j] for i, j in np.ndindex(fine.shape)
+                         if square.intersection(box(ox + j * res, oy + (4 - i) * res, ox + (j + 1) * res,
+                                                    oy + (5 - i) * res)).area > tiny]
+                assert coarse.cost[r, c] == max(under)
+    if ratio == 2.0:  # an exact multiple: whole 2x2 blocks, the last row and column half off the map (blocked)
+        padded = np.ones((6, 8), dtype=bool)
+        padded[1:, :7] = blocked  # the map's extra row is on top (row 0): the origin is the lower-left corner
+        assert coarse.blocked.tolist() == padded.reshape(3, 2, 4, 2).any(axis=(1, 3)).tolist()
+
+
+def test_resampling_refuses_what_it_cannot_do():
+    with pytest.raises(gridnav.InvalidRequestError, match=r"resampled\(\) needs the map's own resolution"):
+        gridnav.Grid(np.zeros((2, 2), dtype=bool)).resampled(0.1)
+    with pytest.raises(gridnav.InvalidRequestError, match="resolution must be a number of metres per cell"):
+        gridnav.Grid(np.zeros((2, 2), dtype=bool), resolution=0.05).resampled(0.0)

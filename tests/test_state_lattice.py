@@ -242,6 +242,44 @@ def test_the_cli_plans_on_a_control_set_and_its_file_reads_back_valid(tb3, tmp_p
         gridnav.plan(coarse, (1.0, 1.0, 0.0), (2.0, 2.0, 0.0), algorithm="state_lattice", vehicle=vehicle)
 
 
+def test_a_finer_map_is_planned_on_when_resampled_to_the_set_and_the_path_clears_the_fine_map(tb3, tmp_path, capsys):
+    """The TurtleBot3 world at 0.025 m (each cell split in four, written as a map_server map here): refused with the
+    fix named; resampled to the diff set's 0.05 m (the API's Grid.resampled, the CLI's --resample) it plans, and the
+    path clears the fine map's own walls (the validator)."""
+    import json
+
+    from PIL import Image
+
+    from conftest import run_cli
+
+    blocked = np.repeat(np.repeat(tb3.blocked, 2, axis=0), 2, axis=1)
+    fine = gridnav.Grid(blocked, resolution=0.025, origin=tb3.origin)
+    start, goal = (-2.0, -0.5, 0.0), (-0.5, 1.8, 1.57)
+    vehicle = gridnav.Vehicle(footprint=BODY, control_set=DIFF)
+    with pytest.raises(InvalidRequestError, match=r"resample it \(grid.resampled\(0.05\)"):
+        gridnav.plan(fine, start, goal, algorithm="state_lattice", vehicle=vehicle)
+    result = gridnav.plan(fine.resampled(0.05), start, goal, algorithm="state_lattice", vehicle=vehicle)
+    assert result.found
+    check_pose_path(fine, vehicle, result.path, result.extras["directions"], start, goal, **rules(DIFF, False))
+
+    Image.fromarray(np.where(blocked, 0, 254).astype(np.uint8)).save(tmp_path / "fine.pgm")
+    (tmp_path / "fine.yaml").write_text(f"image: fine.pgm\nresolution: 0.025\norigin: [{tb3.origin[0]!r}, "
+                                        f"{tb3.origin[1]!r}, 0.0]\nnegate: 0\noccupied_thresh: 0.65\n"
+                                        "free_thresh: 0.196\n")
+    args = ["plan", str(tmp_path / "fine.yaml"), "--start-pose", "-2,-0.5,0", "--goal-pose", "-0.5,1.8,1.57",
+            "--footprint", ";".join(f"{x},{y}" for x, y in BODY), "--control-set",
+            "example:nav2_lattice/diff_0.5m_5cm.json", "--json"]
+    code, _, err = run_cli(args, capsys)
+    assert code == 2 and "--resample on the command line" in err and err.count("\n") == 1, err
+    code, printed, err = run_cli(args + ["--resample"], capsys)
+    assert code == 0, err
+    record = json.loads(printed)
+    assert record["poses"] == result.path.tolist()
+    code, _, err = run_cli(["plan", str(tmp_path / "fine.yaml"), "--start-pose", "-2,-0.5,0", "--goal-pose",
+                            "-0.5,1.8,1.57", "--robot-radius", "0.1", "--turning-radius", "0.3", "--resample"], capsys)
+    assert code == 2 and "give --control-set FILE" in err, err
+
+
 def test_plan_world_takes_the_lattice_for_a_vehicle_with_a_control_set():
     route = gridnav.plan_world(gridnav.examples.path("turtlebot3_world/map.yaml"), (-2.0, -0.5, 0.0),
                                (-0.5, 1.8, 1.57), vehicle=gridnav.Vehicle(footprint=BODY, control_set=DIFF))

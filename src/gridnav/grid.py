@@ -164,6 +164,32 @@ def check_cost_span(free_count: int, min_cost: float, max_cost: float) -> None:
         )
 
 
+# Cell edges this close (in cells) count as one when a map is resampled: rounding, not a sliver of a cell.
+_EDGE = 1e-9
+
+
+def _edge_floor(t: np.ndarray) -> np.ndarray:
+    near = np.round(t)
+    return np.where(np.abs(t - near) < _EDGE, near, np.floor(t)).astype(np.int64)
+
+
+def _edge_ceil(t: np.ndarray) -> np.ndarray:
+    near = np.round(t)
+    return np.where(np.abs(t - near) < _EDGE, near, np.ceil(t)).astype(np.int64)
+
+
+def _cover(count: int, ratio: float) -> int:
+    """New cells (``ratio`` old cells each) that cover ``count`` old cells."""
+    return max(1, int(_edge_ceil(np.array([count / ratio]))[0]))
+
+
+def _spans(new_count: int, ratio: float, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per new cell along one axis: the old cells ``[lo, hi)`` it overlaps, and whether it reaches past the map."""
+    k = np.arange(new_count, dtype=np.float64)
+    lo, hi = _edge_floor(k * ratio), _edge_ceil((k + 1) * ratio)
+    return np.clip(lo, 0, count), np.clip(hi, 0, count), hi > count
+
+
 class Grid:
     """An occupancy grid: ``blocked`` cells, optional cell ``cost``, map geometry.
 
@@ -517,6 +543,60 @@ class Grid:
         The copy has no :attr:`obstacles`: its blocked cells are its obstacles.
         """
         return Grid(blocked, self._cost, self._resolution, self._origin, unknown=self._unknown, source=self._source)
+
+    def resampled(self, resolution: float) -> "Grid":
+        """This map at another ``resolution`` (metres per cell), conservatively: a cell is blocked where any part of
+        it was blocked or lies off this map, unknown where any part was unknown, and costs the most of the cells it
+        covers.
+
+        The origin (the lower-left corner) stays; the new map covers at least this one's extent
+        (``ceil(rows * r / resolution)`` rows, likewise columns). Cell edges within 1e-9 cells of each other count
+        as one, so an exact multiple (0.025 m to 0.05 m) takes whole blocks of cells. The blocked area only grows:
+        a footprint clear of the new map's blocked cells is clear of this map's. For a state lattice, whose
+        control set fixes the resolution:
+
+        >>> import numpy as np
+        >>> fine = Grid(np.eye(4, dtype=bool), resolution=0.025)
+        >>> coarse = fine.resampled(0.05)
+        >>> coarse.blocked.astype(int).tolist(), coarse.resolution
+        ([[1, 0], [0, 1]], 0.05)
+        """
+        if self._resolution is None:
+            raise InvalidRequestError(
+                "resampled() needs the map's own resolution: make the grid with Grid(..., resolution=M) or load a "
+                "map that has one")
+        new = _finite_float(resolution)
+        if new is None or not (MIN_RESOLUTION <= new <= MAX_RESOLUTION):
+            raise InvalidRequestError(
+                f"resolution must be a number of metres per cell in [{MIN_RESOLUTION:g}, {MAX_RESOLUTION:g}], "
+                f"got {shown(resolution)}")
+        rows, cols = self.shape
+        ratio = new / self._resolution
+        new_rows, new_cols = _cover(rows, ratio), _cover(cols, ratio)
+        from ._memory import check_fits
+
+        check_fits(f"a {new_rows}x{new_cols} grid", 16 * new_rows * new_cols, "resample to a coarser resolution")
+        # Old cells [lo, hi) under each new cell, along each axis (rows counted from the bottom, as y grows).
+        col_lo, col_hi, col_off = _spans(new_cols, ratio, cols)
+        row_lo, row_hi, row_off = _spans(new_rows, ratio, rows)
+
+        def take(values: np.ndarray, fill: Any) -> np.ndarray:
+            bottom_up = values[::-1]
+            across = np.empty((rows, new_cols), dtype=values.dtype)
+            for c in range(new_cols):
+                across[:, c] = bottom_up[:, col_lo[c]:col_hi[c]].max(axis=1) if col_hi[c] > col_lo[c] else fill
+            out = np.empty((new_rows, new_cols), dtype=values.dtype)
+            for r in range(new_rows):
+                out[r] = across[row_lo[r]:row_hi[r]].max(axis=0) if row_hi[r] > row_lo[r] else fill
+            return out[::-1]
+
+        off = (row_off[:, None] | col_off[None, :])[::-1]
+        blocked = take(self._blocked, True) | off
+        cost = None if self._cost is None else np.where(blocked, 1.0, take(np.where(self._blocked, -np.inf, self._cost),
+                                                                            1.0))
+        unknown = None if self._unknown is None else take(self._unknown, False)
+        obstacles = None if self._obstacles is None else take(self._obstacles, False)
+        return Grid(blocked, cost, new, self._origin, unknown=unknown, obstacles=obstacles, source=self._source)
 
     def __repr__(self) -> str:
         extra = ""

@@ -55,6 +55,9 @@ CROPS = ("known", "path")
               help="With --start-pose: plan on a state lattice (--algorithm state_lattice) along the primitives of "
                    "this Nav2 control-set file (its turning radius and headings; the map's resolution must be its "
                    "grid_resolution); example:nav2_lattice/diff_0.5m_5cm.json is shipped.")
+@click.option("--resample", is_flag=True,
+              help="With --control-set: plan on the map resampled to the set's grid_resolution, conservatively (a "
+                   "cell is blocked where any part of it was).")
 @click.option("--heading-bins", type=Integer(min=1), default=None,
               help="With --start-pose: headings are binned into this many equal bins (Nav2's "
                    "angle_quantization_bins) [default: 72].")
@@ -93,7 +96,8 @@ CROPS = ("known", "path")
               help="With --plot: show only the known part of the map (--crop, --crop known) or the path's "
                    "neighbourhood (--crop path).")
 def plan_command(map_path: Path, topic, message, start, goal, scen, index, start_xy, goal_xy, robot_radius,
-                 start_pose, goal_pose, footprint, turning_radius, reverse, control_set, heading_bins, pose_tolerance,
+                 start_pose, goal_pose, footprint, turning_radius, reverse, control_set, resample, heading_bins,
+                 pose_tolerance,
                  goal_tolerance, start_escape, inflation_radius, cost_scaling, unknown, resolution, origin, simplify,
                  smooth, clearance, include_search, inflated_map, as_json, out, plot, crop, **plan_options) -> int:
     """Plan a path on MAP from --start to --goal (cells), from --start-xy to --goal-xy (metres), or a vehicle's
@@ -123,7 +127,8 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         raise click.UsageError("Missing option '--start' and '--goal' (cells), '--start-xy' and '--goal-xy' (metres), "
                                "or '--start-pose' and '--goal-pose' (poses)")
     vehicle_options = {"--footprint": footprint, "--turning-radius": turning_radius, "--reverse": reverse or None,
-                       "--control-set": control_set, "--heading-bins": heading_bins, "--pose-tolerance": pose_tolerance}
+                       "--control-set": control_set, "--heading-bins": heading_bins, "--pose-tolerance": pose_tolerance,
+                       "--resample": resample or None}
     if not pose_form:
         given = [name for name, value in vehicle_options.items() if value is not None]
         if given:
@@ -161,6 +166,8 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
         if pose_tolerance is not None:  # a negative part is the search's typed error naming it: exit 2
             plan_options["goal_tolerance"] = pose_tolerance
 
+        if resample and control_set is None:
+            raise click.UsageError("--resample brings the map to a control set's resolution; give --control-set FILE")
         if control_set is not None:
             lattice_refused = [name for name, value in (("--turning-radius", turning_radius),
                                                         ("--heading-bins", heading_bins)) if value is not None]
@@ -194,6 +201,8 @@ def plan_command(map_path: Path, topic, message, start, goal, scen, index, start
 
             _rosbags()  # a missing extra fails before the map is read
         grid = load_grid(map_path, unknown, resolution, origin, **bag_options)
+        if resample and grid.resolution is not None:
+            grid = grid.resampled(vehicle.control_set.grid_resolution)
         if grid.resolution is None:
             ends = "--start-pose/--goal-pose (poses" if pose_form else "--start-xy/--goal-xy (metres"
             raise click.UsageError(

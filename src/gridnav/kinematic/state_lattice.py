@@ -107,7 +107,8 @@ class StateLattice(HybridAStar):
         if abs(self.res - cs.grid_resolution) > RESOLUTION_TOLERANCE * cs.grid_resolution:
             raise InvalidRequestError(
                 f"the control set is for {cs.grid_resolution:g} m cells but the map has {self.res:g} m cells: load the "
-                f"map at {cs.grid_resolution:g} m, or make a set for this map with gridnav.lattice.generate("
+                f"map at {cs.grid_resolution:g} m, resample it (grid.resampled({cs.grid_resolution:g}); --resample on "
+                f"the command line), or make a set for this map with gridnav.lattice.generate("
                 f"motion={cs.motion_model!r}, turning_radius={cs.turning_radius:g}, grid_resolution={self.res:g})")
         self.control_set = cs
         self.checker = self.space.checker
