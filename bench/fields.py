@@ -24,9 +24,11 @@ Part 2, bidirectional A* against A* (numba, octile, 8 neighbours, no corner
 cutting) on every Moving AI scenario file of the shared data: ``--queries``
 scenarios per file spread over the buckets, each timed (fastest of 3) with
 both; the table gives per map the median time, the median ratio of the two
-times, the share of queries bidirectional A* wins, and the expansions.
+times, the share of queries bidirectional A* wins, the ratio of the expansions
+and of the time per expansion.
 
-Results: ``bench/results/fields.json`` and ``fields.md``.
+Results: ``bench/results/fields.json`` and ``fields.md`` (``--name NAME`` for ``NAME.json`` and
+``NAME.md``: ``--skip-fields --name bidirectional`` keeps part 2 in files of its own).
 """
 
 from __future__ import annotations
@@ -182,6 +184,8 @@ def bench_bidirectional(data: Path, per_map: int) -> list[dict]:
             "median_time_ratio": statistics.median(ratio),
             "bidirectional_wins": sum(x < 1.0 for x in ratio) / len(ratio),
             "median_expanded_ratio": statistics.median(exp_ratio),
+            # time per expansion, bidirectional over A*: what each expansion costs beyond A*'s
+            "median_per_expansion_ratio": statistics.median(t / e for t, e in zip(ratio, exp_ratio)),
             "long_half_median_time_ratio": statistics.median(
                 r["bidirectional_astar"]["time_s"] / r["astar"]["time_s"] for r in long_half),
             "rows": rows,
@@ -197,17 +201,18 @@ def markdown(meta: dict, fields: list[dict], bidir: list[dict]) -> str:
     out = [
         f"{meta['cpu']}, {meta['cpus']} CPUs (load average {meta['load_average_start'][0]:.1f} at start, "
         f"{meta['load_average_end'][0]:.1f} at end), Python {meta['python']}, {meta['date']}.",
-        "",
-        "## Distance fields (median ms per field; in brackets the peer's time over gridnav's)",
-        "",
-        "| map | sources | neighbours | cells reached | gridnav | tcod dijkstra2d | scikit-image MCP |",
-        "|---|---|---|---|---|---|---|",
     ]
+    if fields:
+        out += ["", "## Distance fields (median ms per field; in brackets the peer's time over gridnav's)", "",
+                "| map | sources | neighbours | cells reached | gridnav | tcod dijkstra2d | scikit-image MCP |",
+                "|---|---|---|---|---|---|---|"]
     for r in fields:
         m, q = r["median_s"], r["ratio_vs_gridnav"]
         out.append(f"| {r['map']} | {r['sources']} | {r['neighborhood']}{' (corners cut)' if r['neighborhood'] == 8 else ''} "
                    f"| {r['reached']} | {m['gridnav'] * 1e3:.1f} | {m['tcod dijkstra2d'] * 1e3:.1f} "
                    f"({q['tcod dijkstra2d']:.2f}x) | {m['scikit-image MCP'] * 1e3:.1f} ({q['scikit-image MCP']:.2f}x) |")
+    if not bidir:
+        return "\n".join(out) + "\n"
     out += [
         "",
         "## Bidirectional A* against A* (numba, octile, 8 neighbours, no corner cutting)",
@@ -215,14 +220,14 @@ def markdown(meta: dict, fields: list[dict], bidir: list[dict]) -> str:
         "Time ratio = bidirectional / A* per query (below 1: bidirectional wins); medians over the queries.",
         "",
         "| map | size | queries | A* ms | bidirectional ms | time ratio | longer half: time ratio | "
-        "bidirectional faster | expansions ratio |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "bidirectional faster | expansions ratio | time per expansion ratio |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in bidir:
         out.append(f"| {r['map']} | {r['shape'][0]}x{r['shape'][1]} | {r['queries']} | {r['astar_median_s'] * 1e3:.3f} "
                    f"| {r['bidirectional_median_s'] * 1e3:.3f} | {r['median_time_ratio']:.2f} | "
                    f"{r['long_half_median_time_ratio']:.2f} | {r['bidirectional_wins']:.0%} | "
-                   f"{r['median_expanded_ratio']:.2f} |")
+                   f"{r['median_expanded_ratio']:.2f} | {r['median_per_expansion_ratio']:.2f} |")
     return "\n".join(out) + "\n"
 
 
@@ -235,6 +240,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=HERE / "results")
     parser.add_argument("--skip-fields", action="store_true")
     parser.add_argument("--skip-bidirectional", action="store_true")
+    parser.add_argument("--name", default="fields", help="the results' file name, without .json / .md")
     args = parser.parse_args(argv)
     if not args.data.is_dir():
         print(f"error: Moving AI folder {args.data} not found; pass --data or set GRIDNAV_DATA", file=sys.stderr)
@@ -246,9 +252,9 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     from gridnav.io.atomic import atomic_write_text
 
-    atomic_write_text(args.out / "fields.json", json.dumps({"machine": meta, "fields": fields,
-                                                             "bidirectional": bidir}, indent=1) + "\n")
-    atomic_write_text(args.out / "fields.md", markdown(meta, fields, bidir))
+    atomic_write_text(args.out / f"{args.name}.json", json.dumps({"machine": meta, "fields": fields,
+                                                                   "bidirectional": bidir}, indent=1) + "\n")
+    atomic_write_text(args.out / f"{args.name}.md", markdown(meta, fields, bidir))
     print(markdown(meta, fields, bidir))
     return 0
 
