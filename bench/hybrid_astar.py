@@ -67,6 +67,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(ROOT / "tests"))
+from pathplanning_peer import peer_version  # noqa: E402  (the version check every pathplanning benchmark makes)
 from peers import machine  # noqa: E402  (the machine record every benchmark writes)
 from pose_oracle import between, blocked_squares, body, check_pose_path  # noqa: E402  (the independent validator)
 
@@ -199,16 +200,6 @@ class Ours:
         if result.found:
             out["poses"], out["directions"] = np.asarray(result.path), np.asarray(result.extras["directions"])
         return out
-
-
-def peer_version():
-    """pathplanning's version when it is importable and at least 0.2, else None."""
-    try:
-        import pathplanning  # noqa: F401
-        version = metadata.version("pathplanning")
-    except ImportError:
-        return None
-    return version if tuple(int(p) for p in version.split(".")[:2]) >= (0, 2) else None
 
 
 class Peer:

@@ -27,9 +27,32 @@ networkx            8, no corner cutting    ``astar_path`` on a grid graph; equa
 scikit-image MCP    8, corners cut          ``MCP_Geometric`` (Dijkstra); equal length
 ==================  ======================  ===========================================
 
+pathplanning 0.2 (C++ behind ctypes, through its ``plan_discrete``; see
+``pathplanning_peer.py``) runs four algorithms, each against gridnav's same
+algorithm (gridnav's JPS, bidirectional A* and Theta* are timed on the maps
+where it runs), in a table of its own:
+
+===========================  ======================  ======================================
+pathplanning                 semantics               check, gridnav it is timed against
+===========================  ======================  ======================================
+A*, bidirectional A*         8, no corner cutting    its ``NativeGraph`` of the Moving AI
+                                                     rule (CSR), octile heuristic; lengths
+                                                     against the published optima before
+                                                     timing, then equal; astar, its
+                                                     bidirectional_astar
+JPS                          8, no corner cutting    published optima, equal; jps
+Theta*                       cell centres, no        every segment by the exact oracle of
+                             corner cutting          the tests; length ratio reported
+                                                     (neither is optimal); theta_star
+A* on its own grid graph     8, corners cut          equal length; astar 8-always
+===========================  ======================  ======================================
+
 Every returned path is also checked move by move (free cells, one king step,
-the peer's corner rule). Results go to ``bench/results/peers.json`` and
-``bench/results/peers.md``. Compilation is warmed up before timing.
+the peer's corner rule). Per call: a trivial query (start next to goal) on open
+10x10 and 512x512 maps, pathplanning's planners beside gridnav's
+(``--no-per-call`` skips it). Results go to ``bench/results/peers.json`` and
+``bench/results/peers.md``. Compilation, and each peer's first call, are warmed
+up before timing.
 """
 
 from __future__ import annotations
@@ -52,6 +75,9 @@ import gridnav
 from gridnav import Grid, Planner
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "tests"))
+import pathplanning_peer as pp  # noqa: E402  (pathplanning's version check and grid rules, shared with hybrid_astar.py)
 # Queries faster than this are timed several times (--repeats) and the fastest run counts.
 REPEAT_BELOW_S = 2e-3
 SQRT2 = math.sqrt(2.0)
@@ -61,6 +87,14 @@ SEMANTICS = {
     "4": dict(neighborhood=4, heuristic="manhattan", corner_cutting="never"),
     "8-never": dict(neighborhood=8, heuristic="octile", corner_cutting="never"),
     "8-always": dict(neighborhood=8, heuristic="octile", corner_cutting="always"),
+}
+# gridnav's contenders: its A* under each semantics (always timed), and the algorithms a peer
+# names as its match (timed on the maps where that peer runs)
+GRIDNAV = {
+    **SEMANTICS,
+    "8-never bidirectional": dict(SEMANTICS["8-never"], algorithm="bidirectional_astar"),
+    "8-never jps": dict(SEMANTICS["8-never"], algorithm="jps"),
+    "theta* centres": dict(algorithm="theta_star", corner_cutting="never"),
 }
 
 
@@ -72,12 +106,27 @@ class Peer:
     rel_tol = 1e-9
     max_cells: int | None = None   # larger maps are skipped (time or memory), and the record says so
     max_queries: int | None = None  # slow peers answer only the first queries of each map
+    against: str | None = None  # the gridnav contender (a key of GRIDNAV) it is timed against; None: semantics
+    table = "peers"  # the results table it is shown in
+    check_optima = False  # its lengths are checked against the published Moving AI optima before timing
+    native_s: float | None = None  # set by query: the part of the call spent in the peer's compiled search
+
+    @property
+    def gridnav(self) -> str:
+        return self.against or self.semantics
+
+    def missing(self) -> str | None:  # why it cannot run here, or None
+        return None
 
     def prepare(self, grid: Grid):  # untimed, once per map
         return None
 
     def query(self, state, start, goal):  # timed; returns an (N, 2) (row, col) array or None
         raise NotImplementedError
+
+    def check(self, grid: Grid, path, ours, start, goal) -> str:
+        """Raise if its answer is wrong; return the corner rule its path used."""
+        return check_peer_path(self, grid, path, ours, start, goal)
 
 
 class PyAstar2d(Peer):
@@ -209,7 +258,84 @@ class SkimageMCP(Peer):
         return np.array(mcp.traceback(goal))
 
 
-PEERS: list[Peer] = [PyAstar2d(), TcodStrict(), TcodLegacy(), PythonPathfinding(), Networkx(), SkimageMCP()]
+class Pathplanning(Peer):
+    """pathplanning 0.2's planners through its public ``plan_discrete`` (see ``pathplanning_peer``)."""
+
+    package, table, planner = "pathplanning", "pathplanning", ""
+
+    def missing(self):
+        return None if pp.peer_version() else "pathplanning>=0.2 is not importable (pip install -e '.[bench]')"
+
+    def prepare(self, grid):
+        return pp.grid_space(grid.blocked)
+
+    def query(self, space, start, goal):
+        result = pp.plan(space, pp.xy(start), pp.xy(goal), self.planner)
+        self.native_s = result.stats.get("native_search_s")
+        return pp.rc(result.path).astype(np.int64) if result.success else None
+
+
+class PathplanningMovingAI(Pathplanning):
+    """A* or bidirectional A* on the graph of the Moving AI rule, the octile heuristic (``MovingAISpace``)."""
+
+    semantics, check_optima = "8-never", True
+
+    def prepare(self, grid):
+        space = pp.MovingAISpace(grid.blocked)
+        return space, {"max_materialized_nodes": grid.rows * grid.cols}
+
+    def query(self, state, start, goal):
+        space, params = state
+        result = pp.plan(space, space.node(start), space.node(goal), self.planner, params)
+        self.native_s = result.stats.get("native_search_s")
+        return space.cells(result.path) if result.success else None
+
+
+class PathplanningAStar(PathplanningMovingAI):
+    name, planner = "pathplanning A*", "astar"
+
+
+class PathplanningBidirectional(PathplanningMovingAI):
+    name, planner, against = "pathplanning bidirectional A*", "bidirectional_astar", "8-never bidirectional"
+
+
+class PathplanningGridAStar(Pathplanning):
+    """A* on its own graph of the grid (corners cut), the Euclidean heuristic in C++."""
+
+    name, planner, semantics = "pathplanning A* (its grid)", "astar", "8-always"
+
+    def prepare(self, grid):
+        return pp.native_grid(grid.blocked)
+
+
+class PathplanningJPS(Pathplanning):
+    name, planner, semantics, against, check_optima = "pathplanning JPS", "jps", "8-never", "8-never jps", True
+
+    def query(self, space, start, goal):
+        path = super().query(space, start, goal)
+        return None if path is None else pp.king_cells(path)
+
+
+class PathplanningThetaStar(Pathplanning):
+    """Theta* on cell centres; line of sight refuses blocked cells and squeezing past a corner."""
+
+    name, planner, semantics, against = "pathplanning Theta*", "theta_star", "8-never", "theta* centres"
+
+    def check(self, grid, path, ours, start, goal):
+        """Every segment in line of sight, no corner squeezed past: the exact oracle of the tests."""
+        from oracle import check_polyline
+
+        if path is None:
+            if ours.found:
+                raise AssertionError(f"{self.name} found no path for {start}->{goal}, gridnav did")
+            return "never"
+        check_polyline(grid.blocked, np.asarray(path), start, goal, "never")
+        return "never"
+
+
+PEERS: list[Peer] = [PyAstar2d(), TcodStrict(), TcodLegacy(), PythonPathfinding(), Networkx(), SkimageMCP(),
+                     PathplanningAStar(), PathplanningBidirectional(), PathplanningJPS(), PathplanningThetaStar(),
+                     PathplanningGridAStar()]
 
 
 # ---------------------------------------------------------------- checking
@@ -259,13 +385,16 @@ def check_peer_path(peer: Peer, grid: Grid, path, ours, start, goal) -> str:
 
 
 # ------------------------------------------------------------------- maps
-def movingai_maps(data: Path, per_map: int):
+def movingai_maps(data: Path, per_map: int, optima: dict | None = None):
+    """(name, grid, queries) of every Moving AI map; ``optima[name]`` gets the published (length, tolerance)."""
     for scen in sorted(data.glob("*.scen")):
         scenarios = gridnav.load_scenarios(scen)
         grid = gridnav.load_map(scen.parent / Path(scenarios[0].map_name).name)
         # Spread the queries over the scenario list, which runs from short to long buckets.
         picks = np.linspace(0, len(scenarios) - 1, per_map).round().astype(int)
         queries = [(scenarios[i].start, scenarios[i].goal) for i in picks]
+        if optima is not None:
+            optima[scen.name.split(".")[0]] = [(scenarios[i].optimal_length, scenarios[i].length_tolerance) for i in picks]
         yield scen.name.split(".")[0], grid, queries
 
 
@@ -337,75 +466,116 @@ def maze_maps(widths, per_map: int, size: int = 512, seed: int = 2026):
 
 
 # -------------------------------------------------------------------- run
-def run(maps, peers: list[Peer], repeats: int = 1) -> list[dict]:
+def timed(call, repeats: int):
+    """(fastest time, answer) of ``call()``: a query that takes microseconds is at the mercy of one
+    scheduler tick, so it runs twice and, while the fastest run is short, up to ``repeats`` times
+    back to back (twice, so that a first run stretched by another job's time slice does not
+    pass for a long query)."""
+    best, answer = math.inf, None
+    for attempt in range(max(2, repeats)):
+        began = time.perf_counter()
+        answer = call()
+        best = min(best, time.perf_counter() - began)
+        if attempt >= 1 and best > REPEAT_BELOW_S:
+            break
+    return best, answer
+
+
+def check_optima(peer: Peer, state, grid: Grid, queries, optima, answered) -> int:
+    """Before timing: the peer's length of each query it answers against the published optimum."""
+    checked = 0
+    for qi in sorted(answered):
+        (start, goal), (optimum, tolerance) = queries[qi], optima[qi]
+        path = peer.query(state, start, goal)
+        if path is None:
+            raise AssertionError(f"{peer.name} found no path for {start}->{goal} (published optimum {optimum})")
+        length = gridnav.geometry.path_length(path)
+        if abs(length - optimum) > tolerance:
+            raise AssertionError(f"{peer.name} length {length} for {start}->{goal}, published optimum {optimum}")
+        checked += 1
+    return checked
+
+
+def run(maps, peers: list[Peer], repeats: int = 1, optima: dict | None = None) -> list[dict]:
+    """Time every contender on every map's queries; ``optima[map]`` holds the published (optimum, tolerance)."""
     records = []
     for map_name, grid, queries in maps:
         cells = grid.rows * grid.cols
-        planners = {s: Planner(grid, **opts) for s, opts in SEMANTICS.items()}
-        for planner in planners.values():
-            planner.plan(*queries[0])  # warm-up (compiled code is loaded, caches filled)
         active, states, skipped = [], {}, {}
         for peer in peers:
-            if peer.max_cells is not None and cells > peer.max_cells:
-                skipped[peer.name] = f"map has {cells} cells > {peer.max_cells} (too slow / too much memory)"
+            why = peer.missing()
+            if why is None and peer.max_cells is not None and cells > peer.max_cells:
+                why = f"map has {cells} cells > {peer.max_cells} (too slow / too much memory)"
+            if why is not None:
+                skipped[peer.name] = why
                 continue
             states[peer.name] = peer.prepare(grid)
+            peer.query(states[peer.name], *queries[0])  # warm-up (its library loaded, first-call costs paid)
             active.append(peer)
-        contenders = [("gridnav " + s, s) for s in SEMANTICS] + [(p.name, p) for p in active]
+        wanted = list(SEMANTICS) + [k for k in GRIDNAV if k not in SEMANTICS and any(p.gridnav == k for p in active)]
+        planners = {k: Planner(grid, **GRIDNAV[k]) for k in wanted}
+        for planner in planners.values():
+            planner.plan(*queries[0])  # warm-up (compiled code is loaded, caches filled)
+        contenders = [("gridnav " + k, k) for k in wanted] + [(p.name, p) for p in active]
         times: dict[str, dict[int, float]] = {name: {} for name, _ in contenders}
         # Slow peers answer a few queries spread over the buckets, not just the shortest.
         answered = {p.name: set(range(len(queries))) if p.max_queries is None else
                     set(np.linspace(0, len(queries) - 1, min(p.max_queries, len(queries))).round().astype(int).tolist())
                     for p in active}
-        expansions: dict[str, list[int]] = {"gridnav " + s: [] for s in SEMANTICS}
+        optima_checked = {p.name: check_optima(p, states[p.name], grid, queries, optima[map_name], answered[p.name])
+                          for p in active if p.check_optima and optima and map_name in optima}
+        expansions: dict[str, list[int]] = {"gridnav " + k: [] for k in wanted}
         rules: dict[str, set[str]] = {p.name: set() for p in active}
+        natives: dict[str, list[float]] = {p.name: [] for p in active}
+        lengths: dict[str, list[float]] = {p.name: [] for p in active}
         clears = {p.name: 0 for p in active}
         for qi, (start, goal) in enumerate(queries):
             answers = {}
             order = contenders[qi % len(contenders):] + contenders[: qi % len(contenders)]
             for name, who in order:
-                if isinstance(who, Peer) and qi not in answered[who.name]:
-                    continue
-                # A query that takes microseconds is at the mercy of one scheduler tick:
-                # time short ones several times back to back and keep the fastest run.
-                best = math.inf
-                for attempt in range(repeats):
-                    began = time.perf_counter()
-                    if isinstance(who, Peer):
-                        answer = who.query(states[who.name], start, goal)
-                        if isinstance(who, TcodStrict):
-                            clears[who.name] += 1
-                    else:
-                        answer = planners[who].plan(start, goal)
-                    best = min(best, time.perf_counter() - began)
-                    if best > REPEAT_BELOW_S:
-                        break
-                times[name][qi] = best
-                answers[name] = answer
-            for s in SEMANTICS:
-                expansions["gridnav " + s].append(answers["gridnav " + s].expanded)
+                if isinstance(who, Peer):
+                    if qi not in answered[who.name]:
+                        continue
+                    times[name][qi], answers[name] = timed(lambda: who.query(states[who.name], start, goal), repeats)
+                    if isinstance(who, TcodStrict):
+                        clears[who.name] += 1
+                    if who.native_s is not None:
+                        natives[name].append(who.native_s)
+                else:
+                    times[name][qi], answers[name] = timed(lambda: planners[who].plan(start, goal), repeats)
+            for k in wanted:
+                expansions["gridnav " + k].append(answers["gridnav " + k].expanded)
             for peer in active:
                 if peer.name in answers:
-                    rules[peer.name].add(check_peer_path(peer, grid, answers[peer.name],
-                                                         answers["gridnav " + peer.semantics], start, goal))
+                    ours = answers["gridnav " + peer.gridnav]
+                    rules[peer.name].add(peer.check(grid, answers[peer.name], ours, start, goal))
+                    if answers[peer.name] is not None and ours.found and ours.length > 0:
+                        lengths[peer.name].append(gridnav.geometry.path_length(answers[peer.name]) / ours.length)
         record = {"map": map_name, "shape": list(grid.shape), "queries": len(queries), "peers": {}}
         for name, who in contenders:
-            sem = who if isinstance(who, str) else who.semantics
             median = statistics.median(times[name].values())
-            entry = {"semantics": sem, "queries": len(times[name]), "median_s": median}
             if isinstance(who, str):
                 e = expansions[name]
-                entry["median_expanded"] = statistics.median(e)
-                entry["expansions_per_s"] = sum(e) / sum(times[name].values())
+                entry = {"semantics": who, "options": GRIDNAV[who], "queries": len(times[name]), "median_s": median,
+                         "median_expanded": statistics.median(e), "expansions_per_s": sum(e) / sum(times[name].values()),
+                         "table": "peers" if who in SEMANTICS else "pathplanning"}
             else:
-                ref = statistics.median(times["gridnav " + sem][qi] for qi in times[name])
-                entry["ratio_vs_gridnav"] = median / ref
-                entry["corner_rules_seen"] = sorted(rules[name])
+                ref = statistics.median(times["gridnav " + who.gridnav][qi] for qi in times[name])
+                entry = {"semantics": who.semantics, "against": "gridnav " + who.gridnav, "queries": len(times[name]),
+                         "median_s": median, "ratio_vs_gridnav": median / ref,
+                         "corner_rules_seen": sorted(rules[name]), "table": who.table}
+                if lengths[name]:
+                    entry["median_length_ratio_vs_gridnav"] = statistics.median(lengths[name])
+                    entry["max_length_ratio_vs_gridnav"] = max(lengths[name])
+                if natives[name]:
+                    entry["median_native_search_s"] = statistics.median(natives[name])
+                if name in optima_checked:
+                    entry["published_optima_checked"] = optima_checked[name]
                 if isinstance(who, TcodStrict):
                     entry["clear_calls"] = clears[name]
             record["peers"][name] = entry
         for name, why in skipped.items():
-            record["peers"][name] = {"skipped": why}
+            record["peers"][name] = {"skipped": why, "table": next(p.table for p in peers if p.name == name)}
         records.append(record)
         line = ", ".join(
             f"{n}: {v['median_s'] * 1e3:.3f} ms" + (f" ({v['ratio_vs_gridnav']:.1f}x)" if "ratio_vs_gridnav" in v else "")
@@ -425,7 +595,8 @@ def machine() -> dict:
     except OSError:
         pass
     versions = {}
-    for pkg in ["gridnav", "numba", "numpy", "pyastar2d", "tcod", "pathfinding", "networkx", "scikit-image"]:
+    for pkg in ["gridnav", "numba", "numpy", "pyastar2d", "tcod", "pathfinding", "networkx", "scikit-image",
+                "pathplanning"]:
         try:
             versions[pkg] = metadata.version(pkg)
         except metadata.PackageNotFoundError:
@@ -438,21 +609,63 @@ def machine() -> dict:
     }
 
 
-def markdown(meta: dict, records: list[dict]) -> str:
-    names = []
+def per_call(peers: list[Peer], sizes=(10, 512), laps: int = 7) -> list[dict]:
+    """The cost of a trivial query, start next to goal, on an open square map of each size.
+
+    Each peer of the pathplanning table and the gridnav contender it is timed against: a lap is a
+    run of calls back to back (200 on the smallest map, 20 on the others), the contenders taking
+    turns lap by lap (the order alternating); the figure is the median lap's CPU time per call
+    (``time.process_time``: the other jobs of a loaded machine do not count), best lap beside it.
+    """
+    active = [p for p in peers if p.table == "pathplanning" and p.missing() is None]
+    keys = [k for k in GRIDNAV if any(p.gridnav == k for p in active)]
+    rows = []
+    for size in sizes:
+        grid = Grid(np.zeros((size, size), dtype=bool))
+        start, goal = (0, 0), (0, 1)
+        contenders = []
+        for k in keys:
+            planner = Planner(grid, **GRIDNAV[k])
+            contenders.append(("gridnav " + k, lambda planner=planner: planner.plan(start, goal)))
+        for p in active:
+            state = p.prepare(grid)
+            contenders.append((p.name, lambda p=p, state=state: p.query(state, start, goal)))
+        calls = 200 if size == min(sizes) else 20
+        for _, call in contenders:
+            call()  # warm-up
+        cpu: dict[str, list[float]] = {name: [] for name, _ in contenders}
+        for lap in range(laps):
+            for name, call in (contenders if lap % 2 == 0 else contenders[::-1]):
+                began = time.process_time()
+                for _ in range(calls):
+                    call()
+                cpu[name].append((time.process_time() - began) / calls)
+        rows.append({"size": size, "start": list(start), "goal": list(goal), "laps": laps, "calls_per_lap": calls,
+                     "median_cpu_s": {n: statistics.median(v) for n, v in cpu.items()},
+                     "best_cpu_s": {n: min(v) for n, v in cpu.items()},
+                     "against": {p.name: "gridnav " + p.gridnav for p in active}})
+        print(f"per call, open {size}x{size}: " + ", ".join(
+            f"{n} {statistics.median(v) * 1e6:.1f} us" for n, v in cpu.items()), flush=True)
+    return rows
+
+
+def table_names(records: list[dict], table: str) -> list[str]:
+    """The columns of one results table: its peers, after the gridnav contenders they are timed against."""
+    peers, ours = [], []
     for rec in records:
-        for n in rec["peers"]:
-            if n not in names:
-                names.append(n)
-    out = [
-        f"Median time per query (ms) and ratio to gridnav under the same semantics; "
-        f"{meta['cpu']}, {meta['cpus']} CPUs (load average {meta['load_average_start'][0]:.1f} "
-        f"at start, {meta['load_average_end'][0]:.1f} at end), Python {meta['python']}, {meta['date']}. "
-        f"Queries under {REPEAT_BELOW_S * 1e3:g} ms: fastest of {meta['repeats']} back-to-back runs.",
-        "",
-        "| map | " + " | ".join(names) + " |",
-        "|---|" + "---|" * len(names),
-    ]
+        for n, v in rec["peers"].items():
+            if v.get("table") == table and "median_expanded" not in v and n not in peers:
+                peers.append(n)
+    for rec in records:
+        for n, v in rec["peers"].items():
+            wanted = v.get("table") == table or any(rec["peers"][p].get("against") == n for p in peers if p in rec["peers"])
+            if "median_expanded" in v and wanted and n not in ours:
+                ours.append(n)
+    return ours + peers
+
+
+def markdown_table(records: list[dict], names: list[str]) -> list[str]:
+    out = ["| map | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for rec in records:
         cells = []
         for n in names:
@@ -460,10 +673,52 @@ def markdown(meta: dict, records: list[dict]) -> str:
             if v is None or "skipped" in v:
                 cells.append("skipped")
             elif "ratio_vs_gridnav" in v:
-                cells.append(f"{v['median_s'] * 1e3:.3f} ({v['ratio_vs_gridnav']:.1f}x)")
+                text = f"{v['median_s'] * 1e3:.3f} ({v['ratio_vs_gridnav']:.1f}x"
+                if "median_length_ratio_vs_gridnav" in v and v["median_length_ratio_vs_gridnav"] != 1.0:
+                    text += f"; length {v['median_length_ratio_vs_gridnav']:.4f}"
+                cells.append(text + ")")
             else:
                 cells.append(f"{v['median_s'] * 1e3:.3f} ({v['expansions_per_s'] / 1e6:.1f} M exp/s)")
         out.append(f"| {rec['map']} {rec['shape'][0]}x{rec['shape'][1]} | " + " | ".join(cells) + " |")
+    return out
+
+
+def markdown(meta: dict, records: list[dict], calls: list[dict] | None = None) -> str:
+    out = [
+        f"Median time per query (ms) and ratio to gridnav under the same semantics; "
+        f"{meta['cpu']}, {meta['cpus']} CPUs (load average {meta['load_average_start'][0]:.1f} "
+        f"at start, {meta['load_average_end'][0]:.1f} at end), Python {meta['python']}, {meta['date']}. "
+        f"Each query runs twice, the faster run counting; under {REPEAT_BELOW_S * 1e3:g} ms, the fastest of "
+        f"{max(2, meta['repeats'])} back-to-back runs.",
+        "",
+        *markdown_table(records, table_names(records, "peers")),
+    ]
+    names = table_names(records, "pathplanning")
+    if names:
+        version = meta["versions"].get("pathplanning")
+        out += ["", f"## pathplanning {version}, algorithm by algorithm", "",
+                "Each pathplanning planner beside the gridnav planner it is timed against (in brackets: its median "
+                "over gridnav's on the same queries). A* and bidirectional A* on the graph of the Moving AI rule "
+                "(diagonals only with both side cells free) with the octile heuristic, JPS and Theta* on its grid "
+                "(they never cut corners), and A* on its own graph of the grid, which cuts corners (against "
+                "gridnav 8-always). A*, bidirectional A* and JPS lengths are checked against the published "
+                "optima before timing; Theta* paths by the exact line-of-sight oracle of the tests, and "
+                "`length` is the median of its length over gridnav's Theta* (cell centres, no corner cutting), "
+                "shown where it is not 1.", "",
+                *markdown_table(records, names)]
+    if calls:
+        out += ["", "## Per call: a trivial query, start next to goal", "",
+                "CPU time per call in microseconds on an open square map, start (0, 0), goal (0, 1): the median "
+                "lap (best lap in brackets), the contenders taking turns lap by lap.", "",
+                "| map | " + " | ".join(calls[0]["median_cpu_s"]) + " |", "|---|" + "---|" * len(calls[0]["median_cpu_s"])]
+        for row in calls:
+            cells = []
+            for n, v in row["median_cpu_s"].items():
+                text = f"{v * 1e6:.1f} (best {row['best_cpu_s'][n] * 1e6:.1f})"
+                if n in row["against"]:
+                    text += f", {v / row['median_cpu_s'][row['against'][n]]:.0f}x"
+                cells.append(text)
+            out.append(f"| open {row['size']}x{row['size']} | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
 
@@ -474,25 +729,42 @@ def main(argv=None) -> int:
     parser.add_argument("--sizes", type=int, nargs="*", default=[1024, 2048], help="generated square maps")
     parser.add_argument("--mazes", type=int, nargs="*", default=[8],
                         help="corridor widths of generated 512x512 mazes (like Moving AI's maze512-W)")
+    parser.add_argument("--maps", nargs="*", default=None, help="only the maps of these names")
+    parser.add_argument("--peers", nargs="*", default=None,
+                        help="only the peers whose name starts with one of these (gridnav runs anyway)")
     parser.add_argument("--out", type=Path, default=HERE / "results")
+    parser.add_argument("--name", default="peers", help="the results' file name, without .json / .md")
     parser.add_argument("--repeats", type=int, default=5,
                         help=f"runs of a query shorter than {REPEAT_BELOW_S * 1e3:g} ms; the fastest counts")
+    parser.add_argument("--no-per-call", action="store_true", help="skip the per-call figures")
     args = parser.parse_args(argv)
     if not args.data.is_dir():
         print(f"error: Moving AI folder {args.data} not found; pass --data or set GRIDNAV_DATA", file=sys.stderr)
         return 2
     meta = machine()
     meta["repeats"] = max(1, args.repeats)
-    maps = [*movingai_maps(args.data, args.queries), *generated_maps(args.sizes, args.queries),
+    meta["command"] = " ".join(["bench/peers.py", *(sys.argv[1:] if argv is None else argv)])
+    peers = [p for p in PEERS if args.peers is None or any(p.name.startswith(x) for x in args.peers)]
+    if pp.peer_version() is None:
+        print("pathplanning>=0.2 is not importable (pip install -e '.[bench]'): its columns are skipped")
+        meta["pathplanning_cell_check"] = None
+    else:
+        meta["pathplanning_cell_check"] = pp.cell_check()  # asserts inside: cell order and corner rules
+    optima: dict = {}
+    maps = [*movingai_maps(args.data, args.queries, optima), *generated_maps(args.sizes, args.queries),
             *maze_maps(args.mazes, args.queries)]
-    records = run(maps, PEERS, repeats=max(1, args.repeats))
+    maps = [m for m in maps if args.maps is None or m[0] in args.maps]
+    records = run(maps, peers, repeats=max(1, args.repeats), optima=optima)
+    calls = None if args.no_per_call else per_call(peers)
     meta["load_average_end"] = list(os.getloadavg())
     args.out.mkdir(parents=True, exist_ok=True)
     from gridnav.io.atomic import atomic_write_text
 
-    atomic_write_text(args.out / "peers.json", json.dumps({"machine": meta, "maps": records}, indent=1) + "\n")
-    atomic_write_text(args.out / "peers.md", markdown(meta, records))
-    print(markdown(meta, records))
+    text = markdown(meta, records, calls)
+    atomic_write_text(args.out / f"{args.name}.json",
+                      json.dumps({"machine": meta, "maps": records, "per_call": calls}, indent=1) + "\n")
+    atomic_write_text(args.out / f"{args.name}.md", text)
+    print(text)
     return 0
 
 
