@@ -474,8 +474,10 @@ def timed(call, repeats: int):
     best, answer = math.inf, None
     for attempt in range(max(2, repeats)):
         began = time.perf_counter()
-        answer = call()
-        best = min(best, time.perf_counter() - began)
+        result = call()
+        elapsed = time.perf_counter() - began
+        if elapsed < best:
+            best, answer = elapsed, result
         if attempt >= 1 and best > REPEAT_BELOW_S:
             break
     return best, answer
@@ -536,11 +538,13 @@ def run(maps, peers: list[Peer], repeats: int = 1, optima: dict | None = None) -
                 if isinstance(who, Peer):
                     if qi not in answered[who.name]:
                         continue
-                    times[name][qi], answers[name] = timed(lambda: who.query(states[who.name], start, goal), repeats)
+                    # the answer and the compiled part of the fastest run
+                    times[name][qi], (answers[name], native) = timed(
+                        lambda: (who.query(states[who.name], start, goal), who.native_s), repeats)
                     if isinstance(who, TcodStrict):
                         clears[who.name] += 1
-                    if who.native_s is not None:
-                        natives[name].append(who.native_s)
+                    if native is not None:
+                        natives[name].append(native)
                 else:
                     times[name][qi], answers[name] = timed(lambda: planners[who].plan(start, goal), repeats)
             for k in wanted:
@@ -567,8 +571,10 @@ def run(maps, peers: list[Peer], repeats: int = 1, optima: dict | None = None) -
                 if lengths[name]:
                     entry["median_length_ratio_vs_gridnav"] = statistics.median(lengths[name])
                     entry["max_length_ratio_vs_gridnav"] = max(lengths[name])
-                if natives[name]:
+                if natives[name]:  # the peer's own report of its compiled search, on the fastest runs
                     entry["median_native_search_s"] = statistics.median(natives[name])
+                    entry["median_native_share"] = statistics.median(n / times[name][qi] for n, qi in
+                                                                     zip(natives[name], sorted(times[name])))
                 if name in optima_checked:
                     entry["published_optima_checked"] = optima_checked[name]
                 if isinstance(who, TcodStrict):

@@ -57,7 +57,7 @@ def test_a_query_runs_twice_even_when_its_first_run_is_long():
         return len(calls)
 
     best, answer = bench.timed(slow, repeats=5)
-    assert len(calls) == 2 and answer == 2 and best >= 2 * bench.REPEAT_BELOW_S
+    assert len(calls) == 2 and answer in (1, 2) and best >= 2 * bench.REPEAT_BELOW_S  # the faster run's answer
 
 
 def test_the_core_runs_on_a_tiny_map_without_peers():
