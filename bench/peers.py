@@ -570,6 +570,7 @@ def run(maps, peers: list[Peer], repeats: int = 1, optima: dict | None = None) -
                          "corner_rules_seen": sorted(rules[name]), "table": who.table}
                 if lengths[name]:
                     entry["median_length_ratio_vs_gridnav"] = statistics.median(lengths[name])
+                    entry["min_length_ratio_vs_gridnav"] = min(lengths[name])
                     entry["max_length_ratio_vs_gridnav"] = max(lengths[name])
                 if natives[name]:  # the peer's own report of its compiled search, on the fastest runs
                     entry["median_native_search_s"] = statistics.median(natives[name])
