@@ -269,13 +269,142 @@ def test_segment_cost_and_sight_agree_with_the_oracle(seed, nodes, rule):
 
         padded = np.ones((rows + 2, cols + 2), dtype=np.uint8)
         padded[1:-1, 1:-1] = blocked
+        runs = padded_runs(padded)
         padded_cost = np.ones((rows + 2, cols + 2))
         padded_cost[1:-1, 1:-1] = cost
         compiled = segment(padded.ravel(), padded_cost.ravel(), cols + 2, nodes == "corners", CORNER_RULES[rule], True,
                            a[0], a[1], b[0], b[1])
         assert compiled == (found if visible else NO_SIGHT)  # to the last bit
-        assert compiled_sees(padded.ravel(), cols + 2, nodes == "corners", CORNER_RULES[rule], a[0], a[1], b[0], b[1]) \
-            == visible
+        assert compiled_sees(padded.ravel(), *runs, cols + 2, nodes == "corners", CORNER_RULES[rule], a[0], a[1], b[0],
+                             b[1]) == visible
+
+
+def padded_runs(padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The free runs of a padded cell map, by :func:`gridnav._kernels.sight.free_runs` (flat, as the kernel has them)."""
+    from gridnav._kernels.sight import free_runs
+
+    flat = padded.ravel()
+    along_cols, along_rows = np.zeros_like(flat), np.zeros_like(flat)
+    free_runs(flat, padded.shape[1], along_cols, along_rows)
+    return along_cols, along_rows
+
+
+def walk_cell_by_cell(padded: np.ndarray, corners: bool, rule: int, a, b) -> bool:
+    """Line of sight by the compiled walk as it was before runs: one cell at a time (the oracle of the test below).
+
+    Every cell entered, in doubled coordinates, with the corner rule (0 never, 1 one, 2 always; corners: one)
+    at every corner point passed through; along a grid line (corners) every unit edge needs a free cell
+    beside it and no corner passed may be pinched.
+    """
+    width = padded.shape[1]
+    flat = padded.ravel()
+
+    def blocked(r, c):
+        return flat[(r + 1) * width + (c + 1)] != 0
+
+    if corners and (a[0] == b[0] or a[1] == b[1]):
+        if a == b:
+            return True
+        i, j = a
+        n = abs(b[0] - a[0]) + abs(b[1] - a[1])
+        s = 1 if (b[0] - a[0]) + (b[1] - a[1]) > 0 else -1
+        for k in range(n):
+            if a[0] == b[0]:
+                c = j + k * s + (0 if s > 0 else -1)
+                side1, side2 = (i - 1, c), (i, c)
+            else:
+                r = i + k * s + (0 if s > 0 else -1)
+                side1, side2 = (r, j - 1), (r, j)
+            if blocked(*side1) and blocked(*side2):
+                return False
+            if k > 0:
+                vi, vj = (i, j + k * s) if a[0] == b[0] else (i + k * s, j)
+                if (blocked(vi - 1, vj - 1) and blocked(vi, vj)) or (blocked(vi - 1, vj) and blocked(vi, vj - 1)):
+                    return False
+        return True
+    p0 = (2 * a[0], 2 * a[1]) if corners else (2 * a[0] + 1, 2 * a[1] + 1)
+    dr, dc = 2 * (b[0] - a[0]), 2 * (b[1] - a[1])
+    s_r, s_c = (1 if dr > 0 else -1), (1 if dc > 0 else -1)
+    n_r, n_c = abs(dr), abs(dc)
+    row = (p0[0] - 1) // 2 if p0[0] % 2 else (p0[0] // 2 if s_r > 0 else p0[0] // 2 - 1)
+    col = (p0[1] - 1) // 2 if p0[1] % 2 else (p0[1] // 2 if s_c > 0 else p0[1] // 2 - 1)
+    num_r = 1 if p0[0] % 2 else 2
+    num_c = 1 if p0[1] % 2 else 2
+    rule = 1 if corners else rule
+    while True:
+        if blocked(row, col):
+            return False
+        more_r, more_c = num_r < n_r, num_c < n_c
+        if not (more_r or more_c):
+            return True
+        if more_r and more_c and num_r * n_c == num_c * n_r:
+            side_row, side_col = not blocked(row + s_r, col), not blocked(row, col + s_c)
+            if (rule == 0 and not (side_row and side_col)) or (rule == 1 and not (side_row or side_col)):
+                return False
+            row, col, num_r, num_c = row + s_r, col + s_c, num_r + 2, num_c + 2
+        elif more_r and (not more_c or num_r * n_c < num_c * n_r):
+            row, num_r = row + s_r, num_r + 2
+        else:
+            col, num_c = col + s_c, num_c + 2
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba cannot be imported here")
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from(["centers", "corners"]), st.sampled_from([0, 1, 2]),
+       st.sampled_from(["small", "wide", "tall", "long runs"]))
+def test_the_run_by_run_sight_is_the_cell_by_cell_walk(seed, nodes, rule, shape):
+    """The compiled sight (free runs, a run per look-up) answers exactly as the walk one cell at a time and
+    as the reference (:func:`gridnav.geometry._walk`), on every slope: shallow and steep segments whose runs
+    are longer than a byte holds (``long runs``: 300 cells and more), corner points, grid lines, map borders."""
+    from gridnav._kernels.sight import RUN_CAP, sees as compiled_sees
+    from gridnav.geometry import _walk
+    from gridnav.neighborhoods import CORNER_RULES
+
+    rng = np.random.default_rng(seed)
+    rows, cols = {"small": (int(rng.integers(1, 12)), int(rng.integers(1, 12))), "wide": (int(rng.integers(1, 6)), 90),
+                  "tall": (90, int(rng.integers(1, 6))), "long runs": (int(rng.integers(2, 9)), 2 * RUN_CAP + 40)}[shape]
+    if shape == "long runs" and rng.random() < 0.5:
+        rows, cols = cols, rows
+    blocked = rng.random((rows, cols)) < rng.choice([0.0, 0.005, 0.05, 0.3])
+    padded = np.ones((rows + 2, cols + 2), dtype=np.uint8)
+    padded[1:-1, 1:-1] = blocked
+    runs = padded_runs(padded)
+    corners = nodes == "corners"
+    rule = 1 if corners else rule
+    names = {v: k for k, v in CORNER_RULES.items()}
+    extra = 1 if corners else 0
+    for _ in range(40):
+        a = (int(rng.integers(rows + extra)), int(rng.integers(cols + extra)))
+        b = (int(rng.integers(rows + extra)), int(rng.integers(cols + extra)))
+        if not corners and blocked[a]:
+            continue
+        expected = walk_cell_by_cell(padded, corners, rule, a, b)
+        assert (_walk(blocked, a, b, nodes, names[rule], None) is not None) == expected
+        assert compiled_sees(padded.ravel(), *runs, cols + 2, corners, rule, a[0], a[1], b[0], b[1]) == expected, \
+            (blocked.astype(int), a, b, nodes, rule)
+        assert compiled_sees(padded.ravel(), *runs, cols + 2, corners, rule, b[0], b[1], a[0], a[1]) == expected \
+            or (not corners and blocked[b])
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba cannot be imported here")
+@given(st.integers(0, 2**32 - 1))
+def test_free_runs_count_the_free_cells_ahead(seed):
+    from gridnav._kernels.sight import RUN_CAP
+
+    rng = np.random.default_rng(seed)
+    rows, cols = int(rng.integers(1, 8)), int(rng.integers(1, 2 * RUN_CAP + 20))
+    if rng.random() < 0.5:
+        rows, cols = cols, rows
+    padded = np.ones((rows + 2, cols + 2), dtype=np.uint8)
+    padded[1:-1, 1:-1] = rng.random((rows, cols)) < rng.choice([0.0, 0.01, 0.3])
+    along_cols, along_rows = (r.reshape(padded.shape) for r in padded_runs(padded))
+    for r in range(rows + 2):
+        for c in range(cols + 2):
+            right = next((k for k in range(cols + 2 - c) if padded[r, c + k]), cols + 2 - c)
+            down = next((k for k in range(rows + 2 - r) if padded[r + k, c]), rows + 2 - r)
+            assert (along_cols[r, c], along_rows[r, c]) == (min(right, RUN_CAP), min(down, RUN_CAP))
 
 
 def check_polyline_ok(blocked, a, b, rule) -> bool:

@@ -30,14 +30,18 @@ import numpy as np
 
 from ._jit import njit
 
-__all__ = ["segment", "sees", "walk_clear", "keeps", "clearance_bits", "NO_SIGHT", "RULE_NEVER", "RULE_ONE",
-           "RULE_ALWAYS", "OBSTACLE", "NEAR"]
+__all__ = ["segment", "sees", "free_runs", "walk_clear", "keeps", "clearance_bits", "NO_SIGHT", "RULE_NEVER", "RULE_ONE",
+           "RULE_ALWAYS", "OBSTACLE", "NEAR", "RUN_CAP"]
 
 NO_SIGHT = -1.0
 # Corner rule codes, as neighborhoods.CORNER_RULES.
 RULE_NEVER = 0
 RULE_ONE = 1
 RULE_ALWAYS = 2
+# The longest free run a byte of free_runs holds; a longer run is read in pieces.
+RUN_CAP = 255
+# sees walks run by run when one axis has at least this many times the other's crossings, else cell by cell.
+RUN_SLOPE = 4
 # Bits of the clearance map.
 OBSTACLE = 1
 NEAR = 2
@@ -182,34 +186,101 @@ def segment(blocked, cost, width, corners, rule, has_cost, ar, ac, br, bc):
 
 
 @njit(cache=True)
-def sees(blocked, width, corners, rule, ar, ac, br, bc):
-    """Whether :func:`segment` would find line of sight, walked with additions only (no costs).
+def free_runs(blocked, width, along_cols, along_rows):
+    """Fill the free runs of the padded, flattened cell map ``blocked`` (``width`` cells a row).
 
-    The same cell walk as :func:`segment` on a flat index, the next crossing
-    decided by one error term ``num_r * n_c - num_c * n_r`` kept up to date
-    by additions; segments along a grid line (corners) are left to
-    :func:`segment`.
+    ``along_cols[i]`` is how many free cells start at cell ``i`` going to higher
+    columns, ``along_rows[i]`` the same going to higher rows, both capped at
+    :data:`RUN_CAP`. The ring is blocked, so no run leaves its row or column.
+    One pass per array, from the far end of each row and column.
+    """
+    n = blocked.shape[0]
+    for i in range(n - 1, -1, -1):
+        if blocked[i] != 0:
+            along_cols[i] = 0
+            along_rows[i] = 0
+            continue
+        right = along_cols[i + 1] if (i + 1) % width != 0 else 0
+        down = along_rows[i + width] if i + width < n else 0
+        along_cols[i] = right + 1 if right < RUN_CAP else RUN_CAP
+        along_rows[i] = down + 1 if down < RUN_CAP else RUN_CAP
+
+
+@njit(cache=True, inline="always")
+def _run_free(runs, stride, first, cells):
+    """Whether the ``cells`` cells ``first``, ``first + stride``, ... are all free (``runs`` along ``stride``)."""
+    while cells > RUN_CAP:
+        if runs[first] < RUN_CAP:
+            return False
+        first += RUN_CAP * stride
+        cells -= RUN_CAP
+    return runs[first] >= cells
+
+
+@njit(cache=True)
+def _grid_line_sees(blocked, width, ar, ac, br, bc):
+    """Line of sight along a grid line between corners: :func:`segment`'s rule without its costs.
+
+    Every unit edge needs a free cell beside it, and no corner passed through
+    may have two blocked cells touching diagonally; the walk goes from the
+    lower end (the rule is the same both ways).
+    """
+    if ar == br:  # along corner row ar: the cells beside edge (ar, e)-(ar, e + 1) are (ar - 1, e) and (ar, e)
+        lo = min(ac, bc)
+        edges = max(ac, bc) - lo
+        along = 1
+        across = width
+        first = ar * width + lo + 1
+    else:  # along corner column ac: the cells beside edge (e, ac)-(e + 1, ac) are (e, ac - 1) and (e, ac)
+        lo = min(ar, br)
+        edges = max(ar, br) - lo
+        along = width
+        across = 1
+        first = (lo + 1) * width + ac
+    before1 = False
+    before2 = False
+    for k in range(edges):
+        side1 = blocked[first] != 0
+        side2 = blocked[first + across] != 0
+        if side1 and side2:
+            return False
+        # The corner at the start of this edge, between its cells and the last edge's.
+        if k > 0 and ((before1 and side2) or (side1 and before2)):
+            return False
+        before1 = side1
+        before2 = side2
+        first += along
+    return True
+
+
+@njit(cache=True)
+def sees(blocked, along_cols, along_rows, width, corners, rule, ar, ac, br, bc):
+    """Whether :func:`segment` would find line of sight, walked run by run (no costs).
+
+    The cells :func:`segment` walks, in order, are runs along the axis the
+    segment crosses more grid lines of (a row of consecutive columns for a
+    shallow segment, a column of consecutive rows for a steep one), joined by
+    one step across or through a corner point. Each run is one look-up in the
+    free runs of :func:`free_runs` (``along_cols`` or ``along_rows``); each
+    corner point the corner rule's two side cells. A run's length comes from
+    one error term ``num_r * n_c - num_c * n_r`` (the next crossing: a row
+    line below 0, a column line above, a corner point at 0) kept up to date by
+    additions: after the first run every run has ``k_long`` or ``k_long - 1``
+    steps, the longer one exactly when the error is above ``longer``.
+    Segments along a grid line (corners) are :func:`_grid_line_sees`.
     """
     if corners and (ar == br or ac == bc):
         if ar == br and ac == bc:
             return True
-        # No cost is read without has_cost: any array does, and one of the arguments makes none (a kernel
-        # compiled without numba's runtime cannot call a function that allocates).
-        return segment(blocked, blocked, width, corners, rule, False, ar, ac, br, bc) != NO_SIGHT
+        return _grid_line_sees(blocked, width, ar, ac, br, bc)
     if corners:
         p0r = 2 * ar
         p0c = 2 * ac
-        dr = 2 * (br - ar)
-        dc = 2 * (bc - ac)
     else:
-        if blocked[(ar + 1) * width + (ac + 1)] != 0:
-            return False
-        if ar == br and ac == bc:
-            return True
         p0r = 2 * ar + 1
         p0c = 2 * ac + 1
-        dr = 2 * (br - ar)
-        dc = 2 * (bc - ac)
+    dr = 2 * (br - ar)
+    dc = 2 * (bc - ac)
     s_r = 1 if dr > 0 else -1
     s_c = 1 if dc > 0 else -1
     n_r = abs(dr)
@@ -229,39 +300,91 @@ def sees(blocked, width, corners, rule, ar, ac, br, bc):
     count_r = (n_r - num_r + 1) // 2 if num_r < n_r else 0
     count_c = (n_c - num_c + 1) // 2 if num_c < n_c else 0
     err = num_r * n_c - num_c * n_r
-    step_r = s_r * width
-    corner_rule = RULE_ONE if corners else rule
     idx = (row + 1) * width + (col + 1)
-    while True:
-        if blocked[idx] != 0:
-            return False
-        if count_r == 0:
-            if count_c == 0:
+    corner_rule = RULE_ONE if corners else rule
+    if n_r != 0 and n_c != 0 and n_r < RUN_SLOPE * n_c and n_c < RUN_SLOPE * n_r:
+        # Runs of a few cells: cell by cell (the same walk; a run's look-up would cost more than its cells).
+        # The counts need no test: once one axis has no crossing left, its next one is at t >= 1, after
+        # every crossing of the other, so the error's sign alone picks the step.
+        step_r = s_r * width
+        steps = count_r + count_c
+        two_r = 2 * n_r
+        two_c = 2 * n_c
+        while True:
+            if blocked[idx] != 0:
+                return False
+            if steps == 0:
                 return True
-            idx += s_c
-            count_c -= 1
-            err -= 2 * n_r
-        elif count_c == 0 or err < 0:
-            idx += step_r
-            count_r -= 1
-            err += 2 * n_c
-        elif err > 0:
-            idx += s_c
-            count_c -= 1
-            err -= 2 * n_r
-        else:  # through a corner point
-            if corner_rule != RULE_ALWAYS:
-                side_row_free = blocked[idx + step_r] == 0
-                side_col_free = blocked[idx + s_c] == 0
-                if corner_rule == RULE_NEVER:
-                    if not (side_row_free and side_col_free):
+            if err == 0:  # through a corner point
+                if corner_rule != RULE_ALWAYS:
+                    side_row_free = blocked[idx + step_r] == 0
+                    side_col_free = blocked[idx + s_c] == 0
+                    if corner_rule == RULE_NEVER:
+                        if not (side_row_free and side_col_free):
+                            return False
+                    elif not (side_row_free or side_col_free):
                         return False
-                elif not (side_row_free or side_col_free):
+                idx += step_r + s_c
+                err += two_c - two_r
+                steps -= 2
+            else:  # a row line first (err < 0) or a column line; selected without a branch
+                across = np.int64(err < 0)
+                idx += s_c + across * (step_r - s_c)
+                err += across * (two_c + two_r) - two_r
+                steps -= 1
+    # Runs along a (the axis with more crossings), steps across along b; error e > 0: the next crossing is
+    # a's, so the walk steps along a.
+    if n_c >= n_r:
+        n_a, n_b, count_a, count_b, step_a, step_b, e = n_c, n_r, count_c, count_r, s_c, s_r * width, err
+        runs, stride = along_cols, 1
+    else:
+        n_a, n_b, count_a, count_b, step_a, step_b, e = n_r, n_c, count_r, count_c, s_r * width, s_c, -err
+        runs, stride = along_rows, width
+    two_a = 2 * n_a
+    two_b = 2 * n_b
+    if count_b == 0:
+        k = count_a
+        k_long = 0
+        longer = 0
+    else:
+        # Steps along a while e > 0, each taking 2 n_b off. A run starts with e in [2 n_a - 2 n_b, 2 n_a)
+        # (e in (-2 n_b, 0] before the step across adds 2 n_a), so it has ceil(e / 2 n_b) steps:
+        # k_long = ceil(n_a / n_b) when e > 2 n_b (k_long - 1), else one fewer.
+        k = (e + two_b - 1) // two_b if e > 0 else 0
+        k_long = (n_a + n_b - 1) // n_b
+        longer = two_b * (k_long - 1)
+    while True:
+        if k > count_a:
+            k = count_a
+        # The run: cells idx, idx + step_a, ..., idx + k step_a.
+        if not _run_free(runs, stride, idx if step_a > 0 else idx + k * step_a, k + 1):
+            return False
+        idx += k * step_a
+        count_a -= k
+        if count_b == 0:
+            return True
+        e -= two_b * k
+        if count_a == 0 or e < 0:
+            idx += step_b
+            count_b -= 1
+            e += two_a
+        else:  # e == 0: through a corner point
+            if corner_rule != RULE_ALWAYS:
+                side_b_free = blocked[idx + step_b] == 0
+                side_a_free = blocked[idx + step_a] == 0
+                if corner_rule == RULE_NEVER:
+                    if not (side_b_free and side_a_free):
+                        return False
+                elif not (side_b_free or side_a_free):
                     return False
-            idx += step_r + s_c
-            count_r -= 1
-            count_c -= 1
-            err += 2 * n_c - 2 * n_r
+            idx += step_a + step_b
+            count_a -= 1
+            count_b -= 1
+            e += two_a - two_b
+        if count_b == 0:
+            k = count_a
+        else:
+            k = k_long if e > longer else k_long - 1
 
 
 # ------------------------------------------------------------------------------ clearance

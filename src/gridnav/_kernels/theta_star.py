@@ -49,14 +49,14 @@ from ._jit import njit
 from .driver import _FOUND, _NAN, _STATUS, INITIAL_PATH_ROWS, KernelSearch, Region, event_regions
 from .engine import PaddedMap, legal_move_map
 from .layout import (
-    EVENTS_PER_EXPANSION, EV_UPDATE, FOUND, LIMIT_REACHED, MF_KEY_SCALE, PHASE_PATH, PHASE_SEARCH, ROWS_PER_EXPANSION,
-    RUNNING, S_SIZE, W_G, W_PARENT, W_STAMP, X_HEAP, X_PATH,
+    EVENTS_PER_EXPANSION, EV_UPDATE, FOUND, LIMIT_REACHED, MF_KEY_SCALE, O_DC, O_DR, PHASE_PATH, PHASE_SEARCH,
+    ROWS_PER_EXPANSION, RUNNING, S_SIZE, W_G, W_PARENT, W_STAMP, X_HEAP, X_PATH,
 )
 from .open_list import (
     cell_state, end_call, event, event_arrays, heap_array, map_arrays, next_entry, ol_flush, ol_new,
     over_limit, own_array, path_array, reach, resume_query, search_arrays, search_options, settle,
 )
-from .sight import NO_SIGHT, clearance_bits, sees, segment, walk_clear
+from .sight import NO_SIGHT, clearance_bits, free_runs, sees, segment, walk_clear
 
 __all__ = ["theta_star", "polyline", "ThetaStarKernel", "LazyThetaStarKernel", "NodeMap", "corner_move_map",
            "clear_moves"]
@@ -66,6 +66,8 @@ OWN_OPTIONS = 0     # int64: the node options below
 OWN_BLOCKED = 1     # uint8 per padded cell of the cell map: 1 blocked (the ring too)
 OWN_PINCHED = 2     # uint8 per padded node: a corner no path may pass through
 OWN_BITS = 3        # uint8 per padded cell with sight_clearance (one byte without): sight.OBSTACLE and sight.NEAR
+OWN_RUN_COLS = 4    # uint8 per padded cell: the free run from it to higher columns (sight.free_runs)
+OWN_RUN_ROWS = 5    # uint8 per padded cell: the free run from it to higher rows
 # --- the node options (int64; T_LIMIT a float64 in its slot) --------------------------
 T_CELL_WIDTH = 0    # padded cell-map width (cols + 2)
 T_CORNERS = 1       # 1: nodes are grid corners
@@ -83,37 +85,26 @@ N_T = 9
 CLEARANCE_BUILD_BYTES = 48
 
 
+# The segment helpers take the padded node coordinates (row, col) the loop keeps (node ``(i, j)`` is at
+# ``(i + 1, j + 1)``), so no flat index is divided back into coordinates per segment.
 @njit(cache=True, inline="always")
-def _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, a, b):
-    ar = a // node_width - 1
-    ac = a - (ar + 1) * node_width - 1
-    br = b // node_width - 1
-    bc = b - (br + 1) * node_width - 1
-    return segment(blocked, cost, cell_width, corners, rule, has_cost, ar, ac, br, bc)
+def _price(blocked, cost, cell_width, corners, rule, has_cost, ar, ac, br, bc):
+    return segment(blocked, cost, cell_width, corners, rule, has_cost, ar - 1, ac - 1, br - 1, bc - 1)
 
 
 @njit(cache=True, inline="always")
-def _sees(blocked, cell_width, corners, rule, node_width, a, b):
-    ar = a // node_width - 1
-    ac = a - (ar + 1) * node_width - 1
-    br = b // node_width - 1
-    bc = b - (br + 1) * node_width - 1
-    return sees(blocked, cell_width, corners, rule, ar, ac, br, bc)
+def _sees(blocked, run_cols, run_rows, cell_width, corners, rule, ar, ac, br, bc):
+    return sees(blocked, run_cols, run_rows, cell_width, corners, rule, ar - 1, ac - 1, br - 1, bc - 1)
 
 
 @njit(cache=True, inline="always")
-def _sees_clear(blocked, bits, cell_width, rows, cols, rule, reach_cells, limit, node_width, a, b):
-    ar = a // node_width - 1
-    ac = a - (ar + 1) * node_width - 1
-    br = b // node_width - 1
-    bc = b - (br + 1) * node_width - 1
-    return walk_clear(blocked, bits, cell_width, rows, cols, rule, True, reach_cells, limit, ar, ac, br, bc)
+def _sees_clear(blocked, bits, cell_width, rows, cols, rule, reach_cells, limit, ar, ac, br, bc):
+    return walk_clear(blocked, bits, cell_width, rows, cols, rule, True, reach_cells, limit, ar - 1, ac - 1, br - 1,
+                      bc - 1)
 
 
 @njit(cache=True, inline="always")
-def _h(node, node_width, goal_r, goal_c, h_scale):
-    r = node // node_width
-    c = node - r * node_width
+def _h(r, c, goal_r, goal_c, h_scale):
     dr = r - goal_r
     dc = c - goal_c
     return math.sqrt(float(dr * dr + dc * dc)) * h_scale
@@ -128,6 +119,8 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
     blocked = own_array(mbuf, head, OWN_BLOCKED)
     pinched = own_array(mbuf, head, OWN_PINCHED)
     bits = own_array(mbuf, head, OWN_BITS)
+    run_cols = own_array(mbuf, head, OWN_RUN_COLS)
+    run_rows = own_array(mbuf, head, OWN_RUN_ROWS)
     state = cell_state(wbuf)
     stamp, g, parent = search_arrays(wbuf, W_STAMP, W_G, W_PARENT)
     no_pos = parent[:0]  # lazy deletion, as the reference
@@ -154,7 +147,8 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
 
     # 1) The open list starts with the start, its own parent, G = 0.
     if fresh:
-        h0 = _h(start, node_width, goal_r, goal_c, h_scale)
+        start_r = start // node_width
+        h0 = _h(start_r, start - start_r * node_width, goal_r, goal_c, h_scale)
         ol, events = reach(start, -1, 0.0, h0, h0, -1, seen, stamp, g, parent, heap, no_pos, ol, counter, key_scale,
                            tracing, ev, events)
         parent[start] = start  # its OPEN event names no parent
@@ -172,14 +166,18 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
         if over_limit(expanded, max_exp):
             status = LIMIT_REACHED
             break
+        node_r = node // node_width
+        node_c = node - node_r * node_width
         # 3) Lazy Theta*'s SetVertex: repair a parent that cannot see the node.
         up = parent[node]
         if lazy and up != node:
+            up_r = up // node_width
+            up_c = up - up_r * node_width
             if clearance:
                 visible = _sees_clear(blocked, bits, cell_width, map_rows, map_cols, rule, reach_cells, limit,
-                                      node_width, up, node)
+                                      up_r, up_c, node_r, node_c)
             else:
-                visible = _sees(blocked, cell_width, corners, rule, node_width, up, node)
+                visible = _sees(blocked, run_cols, run_rows, cell_width, corners, rule, up_r, up_c, node_r, node_c)
             if not visible:
                 best_g = math.inf
                 best = node
@@ -198,7 +196,7 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
                 parent[node] = best
                 up = best
                 if tracing:
-                    h = _h(node, node_width, goal_r, goal_c, h_scale)
+                    h = _h(node_r, node_c, goal_r, goal_c, h_scale)
                     events = event(ev, events, EV_UPDATE, node, best, best_g, h, best_g + h)
         # 4) Close it; stop once the goal is closed.
         status, phase, expanded, done, events = settle(state, node, stamp, closed, expanded, done, tracing, ev, events,
@@ -208,8 +206,12 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
         # 5) UpdateVertex for every neighbour that is not closed.
         g_node = g[node]
         g_up = g[up]
-        up_r = up // node_width
-        up_c = up - up_r * node_width
+        if up == node:
+            up_r = node_r
+            up_c = node_c
+        else:
+            up_r = up // node_width
+            up_c = up - up_r * node_width
         legal = moves[node]
         for k in range(8):
             if (legal >> k) & 1 == 0:
@@ -218,8 +220,10 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
             sv = stamp[v]
             if sv == closed or (pinched[v] != 0 and v != goal):
                 continue
+            vr = node_r + offsets[O_DR + k]
+            vc = node_c + offsets[O_DC + k]
             if has_cost:
-                price = _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, node, v)
+                price = _price(blocked, cost, cell_width, corners, rule, has_cost, node_r, node_c, vr, vc)
             else:
                 price = steps[k]
             if lazy:
@@ -227,8 +231,6 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
                     new_g = g_node + price
                     new_parent = node
                 else:
-                    vr = v // node_width
-                    vc = v - vr * node_width
                     dr = vr - up_r
                     dc = vc - up_c
                     new_g = g_up + math.sqrt(float(dr * dr + dc * dc))
@@ -238,8 +240,6 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
                 new_parent = node
                 if up != node:
                     # Path 2 only when its lower bound could improve v (see the reference).
-                    vr = v // node_width
-                    vc = v - vr * node_width
                     dr = vr - up_r
                     dc = vc - up_c
                     bound = g_up + math.sqrt(float(dr * dr + dc * dc)) * h_scale
@@ -251,22 +251,22 @@ def theta_star(mbuf, wbuf, xbuf, start, goal, fresh, trace, budget):
                         # Uniform: path 2 costs its length, the bound itself (h_scale is 1).
                         if clearance:
                             visible = _sees_clear(blocked, bits, cell_width, map_rows, map_cols, rule, reach_cells,
-                                                  limit, node_width, up, v)
+                                                  limit, up_r, up_c, vr, vc)
                         else:
-                            visible = _sees(blocked, cell_width, corners, rule, node_width, up, v)
+                            visible = _sees(blocked, run_cols, run_rows, cell_width, corners, rule, up_r, up_c, vr, vc)
                         if visible:
                             new_g = bound
                             new_parent = up
                     elif bound <= new_g:
-                        straight = _price(blocked, cost, cell_width, corners, rule, has_cost, node_width, up, v)
+                        straight = _price(blocked, cost, cell_width, corners, rule, has_cost, up_r, up_c, vr, vc)
                         if straight != NO_SIGHT and g_up + straight <= new_g and (not clearance or _sees_clear(
-                                blocked, bits, cell_width, map_rows, map_cols, rule, reach_cells, limit, node_width, up,
-                                v)):
+                                blocked, bits, cell_width, map_rows, map_cols, rule, reach_cells, limit, up_r, up_c, vr,
+                                vc)):
                             new_g = g_up + straight
                             new_parent = up
             if sv >= seen and new_g >= g[v]:
                 continue
-            h = _h(v, node_width, goal_r, goal_c, h_scale)
+            h = _h(vr, vc, goal_r, goal_c, h_scale)
             if sv < seen:
                 visited += 1
             ol, events = reach(v, new_parent, new_g, h, new_g + h, sv, seen, stamp, g, parent, heap, no_pos, ol,
@@ -382,7 +382,8 @@ class NodeMap(PaddedMap):
         node_cells = (shape[0] + 2) * (shape[1] + 2)
         self.clearance = clearance
         bits = clearance_bits(clearance) if clearance is not None else np.zeros(1, dtype=np.uint8)
-        self._lay_out(grid, shape, 8, moves, (8 * N_T, (rows + 2) * cell_width, node_cells, bits.size))
+        cells = (rows + 2) * cell_width
+        self._lay_out(grid, shape, 8, moves, (8 * N_T, cells, node_cells, bits.size, cells, cells))
         self.thaw()
         node_options = self.own_array(OWN_OPTIONS).view(np.int64)
         node_options[T_CELL_WIDTH] = cell_width
@@ -392,6 +393,7 @@ class NodeMap(PaddedMap):
         blocked = self.own_array(OWN_BLOCKED).reshape(rows + 2, cell_width)
         blocked[:] = 1
         blocked[1:-1, 1:-1] = grid.blocked
+        free_runs(self.own_array(OWN_BLOCKED), cell_width, self.own_array(OWN_RUN_COLS), self.own_array(OWN_RUN_ROWS))
         if corners:
             self.own_array(OWN_PINCHED).reshape(rows + 3, cols + 3)[1:-1, 1:-1] = vertex_pinched(grid.blocked)
         self.own_array(OWN_BITS)[:] = bits
@@ -424,9 +426,10 @@ class ThetaStarKernel(KernelSearch):
         return (rows + 3) * (cols + 3) if self.options.nodes == "corners" else (rows + 2) * (cols + 2)
 
     def _bytes_per_cell(self) -> int:
-        # stamp 4, g 8, parent 4 (8 above INT32_CELLS), moves, pinched and blocked 1 each, costs 8, and the
-        # temporaries of the move maps while they are built (under 2 measured with tracemalloc on 1000x1000).
-        per_cell = 4 + 8 + self.index_dtype.itemsize + 3 + (8 if self.grid.cost is not None else 0)
+        # stamp 4, g 8, parent 4 (8 above INT32_CELLS), moves, pinched and blocked 1 each, the free runs 2, costs
+        # 8, and the temporaries of the move maps while they are built (under 2 measured with tracemalloc on
+        # 1000x1000).
+        per_cell = 4 + 8 + self.index_dtype.itemsize + 5 + (8 if self.grid.cost is not None else 0)
         if self.options.sight_clearance > 0:  # the clearance map, and the distance transform's temporaries
             per_cell += 1 + CLEARANCE_BUILD_BYTES
         return per_cell + 3
