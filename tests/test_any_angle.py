@@ -280,7 +280,7 @@ def test_segment_cost_and_sight_agree_with_the_oracle(seed, nodes, rule):
 
 
 def padded_runs(padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The free runs of a padded cell map, by :func:`gridnav._kernels.sight.free_runs` (flat, as the kernel has them)."""
+    """The free runs of a padded cell map by :func:`gridnav._kernels.sight.free_runs`, flat as the kernel has them."""
     from gridnav._kernels.sight import free_runs
 
     flat = padded.ravel()
@@ -362,8 +362,9 @@ def test_the_run_by_run_sight_is_the_cell_by_cell_walk(seed, nodes, rule, shape)
     from gridnav.neighborhoods import CORNER_RULES
 
     rng = np.random.default_rng(seed)
-    rows, cols = {"small": (int(rng.integers(1, 12)), int(rng.integers(1, 12))), "wide": (int(rng.integers(1, 6)), 90),
-                  "tall": (90, int(rng.integers(1, 6))), "long runs": (int(rng.integers(2, 9)), 2 * RUN_CAP + 40)}[shape]
+    few = int(rng.integers(1, 6))
+    rows, cols = {"small": (int(rng.integers(1, 12)), int(rng.integers(1, 12))), "wide": (few, 90), "tall": (90, few),
+                  "long runs": (few + 1, 2 * RUN_CAP + 40)}[shape]
     if shape == "long runs" and rng.random() < 0.5:
         rows, cols = cols, rows
     blocked = rng.random((rows, cols)) < rng.choice([0.0, 0.005, 0.05, 0.3])

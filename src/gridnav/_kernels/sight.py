@@ -13,6 +13,10 @@ Points are given as node coordinates: a cell centre ``(r, c)`` with
 ``corners = False``, a grid corner ``(i, j)`` (the top-left corner of cell
 ``(i, j)``) with ``corners = True``.
 
+:func:`sees` answers whether :func:`segment` finds line of sight, reading
+the cells a segment enters as runs along a row or a column, one look-up each
+in the map's free runs (:func:`free_runs`, two bytes per padded cell).
+
 :func:`walk_clear` restates :meth:`gridnav.clearance.SegmentClearance.clear`
 (with line of sight, or alone) on a second padded byte map, ``bits``:
 :data:`OBSTACLE` marks the obstacle cells and :data:`NEAR` the cells whose
@@ -30,8 +34,8 @@ import numpy as np
 
 from ._jit import njit
 
-__all__ = ["segment", "sees", "free_runs", "walk_clear", "keeps", "clearance_bits", "NO_SIGHT", "RULE_NEVER", "RULE_ONE",
-           "RULE_ALWAYS", "OBSTACLE", "NEAR", "RUN_CAP"]
+__all__ = ["segment", "sees", "free_runs", "walk_clear", "keeps", "clearance_bits", "NO_SIGHT", "RULE_NEVER",
+           "RULE_ONE", "RULE_ALWAYS", "OBSTACLE", "NEAR", "RUN_CAP"]
 
 NO_SIGHT = -1.0
 # Corner rule codes, as neighborhoods.CORNER_RULES.
