@@ -261,3 +261,108 @@ def test_descend_respects_the_corner_rule_from_the_field_alone():
             assert gridnav.descend(field, (1, 1), corner_cutting=rule).tolist() == [[1, 1], [0, 0]]
         else:
             assert math.isinf(field[1, 1])  # the only way out of (0, 0) is that squeeze
+
+
+# ---------------------------------------------------------------- the lazy field (Hybrid A*'s obstacle heuristic)
+def bits(value) -> int:
+    return int(np.array([value], dtype=np.float64).view(np.int64)[0])
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_a_lazy_field_is_the_whole_field_to_the_bit_in_any_order_of_asks():
+    """Every value a lazy field gives is the whole field's, bit for bit (inf where out of reach), whatever the
+    cells asked, their order and repeats, the sources begun before on the same arrays, the move rules, the
+    costs and the direction; and it agrees with the oracle."""
+    from gridnav._kernels.fields import LazyField
+
+    @settings(max_examples=150)
+    @given(field_problems(), st.integers(0, 2**32 - 1))
+    def run(problem, seed):
+        blocked, cost, sources, options = problem
+        grid = gridnav.Grid(blocked, cost)
+        rows, cols = blocked.shape
+        rng = np.random.default_rng(seed)
+        lazy = LazyField.for_grid(grid, **options)
+        other = lazy.on_map()  # the same map buffer, arrays of its own
+        free_sources = [s for s in sources if not blocked[s]]
+        for source in free_sources + free_sources[:1]:  # the first again: stamps of the others left behind
+            whole = gridnav.distance_field(grid, source, **options)
+            oracle = oracle_fields(blocked, cost, [source], **options)[0]
+            assert np.array_equal(np.isinf(whole), np.isinf(oracle))
+            np.testing.assert_allclose(whole[np.isfinite(oracle)], oracle[np.isfinite(oracle)], rtol=1e-9)
+            for field in (lazy, other) if source == free_sources[0] else (lazy,):
+                field.start(source)
+                assert field.source == source
+                n = int(rng.integers(1, 2 * rows * cols + 1))
+                for r, c in zip(rng.integers(0, rows, n), rng.integers(0, cols, n)):
+                    assert bits(field.value(int(r), int(c))) == bits(whole[r, c]), (source, (r, c))
+                assert field.settled <= grid.free_count
+
+    run()
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_a_lazy_field_settles_only_as_far_as_it_is_asked():
+    from gridnav._kernels.fields import LazyField
+
+    grid = gridnav.Grid(np.zeros((200, 200), dtype=bool))
+    field = LazyField.for_grid(grid)
+    field.start((100, 100))
+    assert field.value(100, 102) == 2.0
+    assert field.settled <= 25  # the cells within 2 of the source, not 40,000
+    near = field.settled
+    assert field.value(100, 100) == 0.0 and field.settled == near  # settled already: nothing more to do
+    assert field.value(0, 0) == gridnav.distance_field(grid, (100, 100))[0, 0]
+    assert field.settled > 10_000
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_a_lazy_field_s_heap_never_holds_more_rows_than_the_cells_it_reached():
+    """Its heap is made once, one row per free cell (it cannot grow inside a search): the rows after every ask
+    stay within the cells reached, asked one after another in the order they settle, so that the count is read
+    after nearly every expansion, on maps where cells are often reached more cheaply again (costs)."""
+    from gridnav._kernels.fields import LF_GEN, LF_SIZE, LazyField
+
+    rng = np.random.default_rng(3)
+    most = 0
+    for trial in range(20):
+        blocked = rng.random((25, 30)) < 0.3
+        cost = None if trial % 2 else 0.5 + rng.random((25, 30)) * 8
+        grid = gridnav.Grid(blocked, cost)
+        source = tuple(map(int, np.argwhere(~blocked)[trial]))
+        options = {"neighborhood": 8, "corner_cutting": ["never", "one", "always"][trial % 3]}
+        whole = gridnav.distance_field(grid, source, **options)
+        field = LazyField.for_grid(grid, **options)
+        field.start(source)
+        assert field._heap.shape[0] - 1 == grid.free_count
+        order = np.argsort(whole, axis=None, kind="stable")
+        for flat in order[np.isfinite(whole.reshape(-1)[order])]:
+            r, c = divmod(int(flat), 30)
+            assert field.value(r, c) == whole[r, c]
+            reached = int(np.count_nonzero(field._stamp >= 2 * field._state[LF_GEN]))
+            assert field._state[LF_SIZE] <= reached
+            most = max(most, int(field._state[LF_SIZE]))
+    assert most > 20  # fronts of many open cells, not a test of an empty heap
+
+
+@pytest.mark.kernel
+@pytest.mark.skipif(not numba_available(), reason="numba is not installed")
+def test_a_lazy_field_clears_its_stamps_once_the_generations_run_out():
+    from gridnav._kernels.fields import LF_GEN, LazyField
+    from gridnav._kernels.open_list import MAX_GENERATION
+
+    blocked = np.zeros((6, 7), dtype=bool)
+    blocked[1:5, 3] = True
+    grid = gridnav.Grid(blocked)
+    field = LazyField.for_grid(grid)
+    field.start((0, 0))
+    field.value(5, 6)
+    field._state[LF_GEN] = MAX_GENERATION  # the stamps of (0, 0) would read as the next generation's
+    field._stamp[field._stamp > 0] = 2 * MAX_GENERATION + 1
+    field.start((5, 6))
+    assert field._state[LF_GEN] == 1
+    whole = gridnav.distance_field(grid, (5, 6))
+    assert [field.value(r, c) for r in range(6) for c in range(7)] == whole.reshape(-1).tolist()

@@ -29,29 +29,48 @@ reference's, to the last bit. Per padded cell: legal moves 1 byte, closed flag
 1, field 8, nearest source 4 (14 bytes; 22 with a cost array), plus 16 bytes
 per queued entry (the heap: 4 bytes of heap position per cell and 32 per heap
 row).
+
+**A lazy field** (:class:`LazyField`) is the same Dijkstra from one source,
+resumable: :func:`lazy_field_value` settles cells only until the cell asked
+for is settled, and keeps its state in arrays for the next ask (the obstacle
+heuristic of Hybrid A*, which reads the field around the query only, as Nav2's
+Smac computes its ``ObstacleHeuristic`` on demand). The same moves, the same
+``move_cost`` and the same additions in the same order give every settled
+cell the bits of the whole field: a Dijkstra with positive moves settles a
+cell at the least, over its neighbours settled before it (the cells of a lower
+value, in whatever order ties and keys put them), of ``value + move``, so its
+values do not depend on the pop order (tests/test_fields.py checks it against
+:func:`compiled_field` in random orders of asks). A new source is a new
+generation of the stamps (nothing cleared); the open list is the frame's with
+heap positions, which never holds more rows than the cells reached (one live
+entry per open cell, and at most one dead row per expansion: see
+:func:`lazy_field_value`), so its heap is made once, one row per free cell.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .._memory import check_fits
 from ..tiebreak import field_key_scale
 from ._jit import njit
 from .driver import NO_BUDGET, Region, Workspace, resume
 from .engine import PaddedMap, index_dtype
+from .heap import heap_rows
 from .keys import key
 from .layout import (
-    ENDS_DATA, ENDS_SOURCES, FOUND, M_BUCKET_WIDTH, M_BUCKETS, M_HAS_COST, M_NEIGHBORS, M_TO_SOURCES, MF_KEY_SCALE,
-    MF_LIMIT, ROWS_PER_EXPANSION, S_AT, S_BUCKET, S_COUNT, S_COUNTER, S_EXPANDED, S_FULLEST, S_PENDING, S_SIZE,
-    W_G, W_PARENT, W_POS, W_STAMP, X_BUCKET_CELL, X_BUCKET_KEY, X_BUCKET_SIZE, X_CURRENT, X_ENDS, X_HEAP,
+    ENDS_DATA, ENDS_SOURCES, FOUND, M_BUCKET_WIDTH, M_BUCKETS, M_HAS_COST, M_NEIGHBORS, M_TO_SOURCES, M_WIDTH,
+    MF_KEY_SCALE, MF_LIMIT, ROWS_PER_EXPANSION, S_AT, S_BUCKET, S_COUNT, S_COUNTER, S_EXPANDED, S_FULLEST, S_PENDING,
+    S_SIZE, W_G, W_PARENT, W_POS, W_STAMP, X_BUCKET_CELL, X_BUCKET_KEY, X_BUCKET_SIZE, X_CURRENT, X_ENDS, X_HEAP,
     X_SCRATCH,
 )
 from .open_list import (
-    OL_SIZE, cell_array, cell_state, extra_array, full, heap_array, map_arrays, move_cost, neighbour, ol_empty,
-    ol_flush, ol_lower, ol_new, ol_pop_live, ol_push,
+    MAX_GENERATION, OL_SIZE, cell_array, cell_state, extra_array, full, heap_array, map_arrays, move_cost, neighbour,
+    ol_empty, ol_flush, ol_lower, ol_new, ol_pop_live, ol_push,
 )
 
-__all__ = ["distance_field", "compiled_field", "bucket_ring", "sort_bucket", "MAX_BUCKETS"]
+__all__ = ["distance_field", "compiled_field", "bucket_ring", "sort_bucket", "MAX_BUCKETS", "LazyField",
+           "lazy_field_start", "lazy_field_value"]
 
 # The largest ring of buckets the bucket queue uses (B is about 3 x the ratio of the dearest move
 # to the cheapest, so uniform maps need 5 and cost maps with costs 1..100 about 290).
@@ -305,3 +324,174 @@ def compiled_field(grid, sources, neighborhood: int, corner_cutting: str, direct
     field = ws.cell_array(W_G, np.float64)[:m.cells].reshape(rows + 2, m.width)[1:-1, 1:-1].copy()
     near = ws.cell_array(W_PARENT)[:m.cells].reshape(rows + 2, m.width)[1:-1, 1:-1].astype(np.int64)
     return field, near
+
+
+# ------------------------------------------------------------------------------ the lazy field
+# Slots of a lazy field's int64 state: the generation of its stamps, its source (padded; -1 before the first),
+# the heap's rows and the insertion counter between asks, the cells settled for this source, whether the
+# open list ran empty (every cell not settled then is out of reach: inf).
+LF_GEN, LF_SOURCE, LF_SIZE, LF_COUNTER, LF_SETTLED, LF_EXHAUSTED = range(6)
+LF_SLOTS = 6
+
+
+@njit(cache=True)
+def lazy_field_start(field, source):
+    """Begin the field of padded cell ``source``: the next generation of the stamps (every cell unreached, nothing
+    cleared but once every ~10**9 sources), the source at 0 on an empty open list."""
+    mbuf, stamp, dist, pos, heap, state = field
+    gen = state[LF_GEN]
+    if gen >= MAX_GENERATION:
+        stamp[:] = 0
+        gen = 0
+    gen += 1
+    key_scale = map_arrays(mbuf)[1][MF_KEY_SCALE]
+    state[LF_GEN], state[LF_SOURCE], state[LF_SETTLED], state[LF_EXHAUSTED] = gen, source, 0, 0
+    stamp[source] = 2 * gen
+    dist[source] = 0.0
+    state[LF_SIZE] = ol_flush(heap, pos, ol_push(heap, pos, ol_new(0), 0, key(0.0, key_scale), 0, source))
+    state[LF_COUNTER] = 1
+
+
+@njit(cache=True)
+def lazy_field_value(field, row, col):
+    """The field at ``(row, col)``: the Dijkstra of :func:`distance_field` resumed until that cell is settled
+    (``inf`` when the open list runs empty first: no path to the source), its state kept for the next ask.
+
+    ``field`` is :attr:`LazyField.arrays`. Each expansion relaxes the cell's legal moves as the whole-field
+    kernel's heap queue does (``move_cost``, a new key only when it is lower, the open list's ``ol_lower``
+    in place). Rows of the heap: an open cell has one live entry (a row or the hot entry), and a dead row is
+    left only by a lowering that takes the hot entry when there is none, which happens at most once per
+    expansion (the hot entry then stays until the next pop); so rows <= open cells + expansions <= the cells
+    reached, and a heap of one row per free cell never fills.
+    """
+    mbuf, stamp, dist, pos, heap, state = field
+    head, floats, offsets, steps, moves, cost = map_arrays(mbuf)
+    cell = (row + 1) * head[M_WIDTH] + col + 1
+    gen = state[LF_GEN]
+    seen, closed = 2 * gen, 2 * gen + 1
+    if stamp[cell] == closed:
+        return dist[cell]
+    if state[LF_EXHAUSTED] != 0:
+        return np.inf
+    n_nbrs = head[M_NEIGHBORS]
+    has_cost = head[M_HAS_COST] != 0
+    to_sources = head[M_TO_SOURCES] != 0
+    key_scale = floats[MF_KEY_SCALE]
+    ol = ol_new(state[LF_SIZE])
+    counter = state[LF_COUNTER]
+    settled = state[LF_SETTLED]
+    value = np.inf
+    while True:
+        # The cell of least G; none left: every cell not settled is out of reach.
+        node, ol = ol_pop_live(heap, pos, ol, stamp, closed)
+        if node < 0:
+            state[LF_EXHAUSTED] = 1
+            break
+        # Close it; relax every legal neighbour by the cost of the move in the field's direction.
+        stamp[node] = closed
+        settled += 1
+        g_node = dist[node]
+        leave = cost[node] if has_cost else 1.0
+        legal = moves[node]
+        for k in range(n_nbrs):
+            v, sv = neighbour(legal, k, node, offsets, stamp, closed)
+            if v < 0:
+                continue
+            new_g = g_node + move_cost(steps, cost, has_cost, k, v, leave, to_sources)
+            if sv == seen and new_g >= dist[v]:
+                continue
+            fk = key(new_g, key_scale)
+            if sv != seen:
+                stamp[v] = seen
+                ol = ol_push(heap, pos, ol, counter, fk, 0, v)
+            else:  # on a tie the row keeps its older insertion number
+                ol = ol_lower(heap, pos, ol, counter, fk, 0, v)
+            counter += 1
+            dist[v] = new_g
+        if node == cell:
+            value = g_node
+            break
+    state[LF_SIZE] = ol_flush(heap, pos, ol)  # the hot entry back into the heap: the next ask resumes from the arrays
+    state[LF_COUNTER] = counter
+    state[LF_SETTLED] = settled
+    return value
+
+
+class LazyField:
+    """The distance field from one source cell, computed only as far as it is asked (the module docstring).
+
+    As :func:`gridnav.distance_field` with one source (``neighborhood``, ``corner_cutting``, ``direction``;
+    no ``max_cost``): :meth:`start` takes a source, :meth:`value` (or :func:`lazy_field_value` on
+    :attr:`arrays`, in compiled code) the field at a cell, equal to the whole field's to the last bit. The
+    map's buffer may be shared by many lazy fields (:meth:`for_grid` makes one, :meth:`on_map` another
+    field over it); a field's arrays are its own and mutated by every ask, so one field serves one query at
+    a time. Per padded cell 4 bytes of stamps, 8 of values and 4 (8 beyond 2**31 cells) of heap positions,
+    and 32 bytes of heap per free cell, the pages mapped only as a search reaches them.
+
+    >>> import numpy as np, gridnav
+    >>> grid = gridnav.Grid(np.array([[0, 0, 0], [1, 1, 0], [0, 0, 0]], dtype=bool))
+    >>> field = LazyField.for_grid(grid, neighborhood=8)
+    >>> field.start((0, 0))
+    >>> field.value(0, 2), field.settled
+    (2.0, 3)
+    >>> field.value(2, 0), field.value(1, 0), field.settled
+    (6.0, inf, 7)
+    >>> bool(gridnav.distance_field(grid, (0, 0))[2, 0] == field.value(2, 0))
+    True
+    """
+
+    def __init__(self, padded: PaddedMap, free_cells: int):
+        self.map = padded
+        cells = padded.cells
+        positions = index_dtype(cells)
+        rows = max(1, free_cells)
+        check_fits(f"a lazy distance field over {cells} cells", cells * (12 + positions.itemsize) + (rows + 1) * 32,
+                   "plan on a part of the map, or a coarser one")
+        self._stamp = np.zeros(cells, dtype=np.int32)  # zero pages: mapped only where a search writes
+        self._dist = np.empty(cells)
+        self._pos = np.empty(cells, dtype=positions)
+        self._heap = heap_rows(rows)
+        self._state = np.zeros(LF_SLOTS, dtype=np.int64)
+        self._state[LF_SOURCE] = -1
+        self._free_cells = free_cells
+        #: What the compiled functions take: the map's buffer, stamps, values, heap positions, heap, state.
+        self.arrays = (padded.buffer, self._stamp, self._dist, self._pos, self._heap, self._state)
+
+    @classmethod
+    def for_grid(cls, grid, neighborhood: int = 8, corner_cutting: str = "never",
+                 direction: str = "to_sources") -> "LazyField":
+        """A lazy field over ``grid`` (its blocked cells and costs) with the move rules of a distance field."""
+        m = PaddedMap(grid, neighborhood, corner_cutting)
+        m.thaw()
+        m.ints[M_TO_SOURCES] = 1 if direction == "to_sources" else 0
+        m.floats[MF_KEY_SCALE] = field_key_scale(grid)
+        m.freeze()
+        return cls(m, grid.free_count)
+
+    def on_map(self) -> "LazyField":
+        """Another lazy field over the same map (its buffer shared, its own arrays)."""
+        return type(self)(self.map, self._free_cells)
+
+    @property
+    def source(self) -> tuple[int, int] | None:
+        """The source cell ``(row, col)`` of the field, None before :meth:`start`."""
+        s = int(self._state[LF_SOURCE])
+        return None if s < 0 else (s // self.map.width - 1, s % self.map.width - 1)
+
+    @property
+    def settled(self) -> int:
+        """Cells settled from the source so far."""
+        return int(self._state[LF_SETTLED])
+
+    def start(self, source: tuple[int, int]) -> None:
+        """Begin the field of ``source`` (a cell on the map), whatever it held before."""
+        lazy_field_start(self.arrays, (source[0] + 1) * self.map.width + source[1] + 1)
+
+    def value(self, row: int, col: int) -> float:
+        """The field at ``(row, col)`` (a cell on the map), settling cells until it is known."""
+        return float(lazy_field_value(self.arrays, row, col))
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the field's own arrays (not the shared map), mapped or not."""
+        return int(sum(a.nbytes for a in self.arrays[1:]))
