@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import gridnav
+import gridnav.lattice
 from gridnav import PlanStatus
 from gridnav.errors import InvalidRequestError, InvalidTypeError, OutOfBoundsError, UnknownOptionError
 
@@ -219,12 +220,21 @@ def test_a_dubins_car_facing_a_dead_end_cannot_turn_back():
 
 
 def test_a_planner_reuses_the_obstacle_heuristic_for_the_same_goal_cell():
+    """A later query to the same goal cell gets the field its first query began, with the cells it settled; a
+    query to another goal cell begins it again (a new generation of its stamps)."""
+    from gridnav._kernels.fields import LF_GEN
+
     grid = door_map()
     planner = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=LIMIT)
     planner.plan((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0))
-    field = planner._impl._field
+    (field,) = planner._impl._fields
+    generation, settled = int(field._state[LF_GEN]), field.settled
+    assert field.source == planner._impl.bin_of((1.5, 3.0, 0.0))[:2] and settled > 0
     planner.plan((-0.6, 2.9, 0.3), (1.5, 3.0, 0.2))
-    assert planner._impl._field is field
+    assert planner._impl._fields == [field] and int(field._state[LF_GEN]) == generation
+    assert field.settled >= settled
+    planner.plan((-0.5, 3.0, 0.0), (1.0, 3.0, 0.0))
+    assert planner._impl._fields == [field] and int(field._state[LF_GEN]) == generation + 1
 
 
 # ---------------------------------------------------------------- the conformance suite's pose checks
@@ -461,6 +471,71 @@ def test_the_kernel_is_the_reference_on_the_turtlebot3_world_map(vehicle):
     assert found >= 1 or jit_disabled()  # the searches reach the goal, not just agree on failing
 
 
+def whole_map_field(impl, goal_cell):
+    """The obstacle field as planners computed it before it was lazy: :func:`gridnav.distance_field` over the
+    whole map (its blocked cells, 8 neighbours, no corner cut) from ``goal_cell``, held in a lazy field's
+    arrays with every cell settled, so the heuristic only reads it."""
+    from gridnav._kernels.fields import LF_EXHAUSTED, LF_GEN, LazyField
+
+    blocked = gridnav.Grid(impl.grid.blocked)
+    whole = gridnav.distance_field(blocked, goal_cell, neighborhood=8, corner_cutting="never")
+    field = LazyField.for_grid(blocked)
+    field.start(goal_cell)
+    rows, cols = whole.shape
+    field._stamp.reshape(rows + 2, cols + 2)[1:-1, 1:-1] = 2 * field._state[LF_GEN] + 1
+    field._dist.reshape(rows + 2, cols + 2)[1:-1, 1:-1] = whole
+    field._state[LF_EXHAUSTED] = 1
+    return field
+
+
+def same_result(a, b) -> bool:
+    return ((a.status, a.expanded, a.visited, a.path.tolist()) == (b.status, b.expanded, b.visited, b.path.tolist())
+            and (not a.found or (a.cost, a.length, a.extras["directions"].tolist())
+                 == (b.cost, b.length, b.extras["directions"].tolist())))
+
+
+@pytest.mark.kernel
+@pytest.mark.parametrize("backend", ["numba", "python"])
+@pytest.mark.parametrize("motion", ["reeds_shepp", "dubins"])
+def test_the_lazy_obstacle_field_leaves_every_answer_as_the_whole_map_field_gave_it(backend, motion):
+    """On the TurtleBot3 world, queries one after another on one planner (goal cells repeated, so fields are
+    reused): status, counts, poses, cost and length are those of the search with the whole map's field."""
+    grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+    vehicle = gridnav.Vehicle(footprint=TURTLEBOT_CAR.footprint, min_turning_radius=0.5, motion=motion)
+    count, limit = (2, 150) if jit_disabled() else (6, 3000)
+    pairs = free_pose_pairs(grid, vehicle, count, seed=21)
+    pairs += [(pairs[1][1], pairs[0][1]), (pairs[0][0], (pairs[0][1][0] + 0.01, pairs[0][1][1], 1.0))]
+    options = {"algorithm": "hybrid_astar", "vehicle": vehicle, "max_expansions": limit, "backend": backend}
+    lazy, whole = gridnav.Planner(grid, **options), gridnav.Planner(grid, **options)
+    whole._impl._take_field = lambda goal_cell: whole_map_field(whole._impl, goal_cell)
+    found = 0
+    for start, goal in pairs:
+        a, b = lazy.plan(start, goal), whole.plan(start, goal)
+        assert same_result(a, b), (start, goal)
+        found += a.found
+    assert found >= 1
+    assert len(lazy._impl._fields) == 1 and lazy._impl._fields[0].settled < grid.free_count
+
+
+@pytest.mark.kernel
+def test_the_lazy_obstacle_field_leaves_every_lattice_answer_as_the_whole_map_field_gave_it():
+    """The state lattice (Nav2's diff set, reversing) on the TurtleBot3 world, as the test above."""
+    grid = gridnav.load_map(gridnav.examples.path("turtlebot3_world/map.yaml"))
+    cs = gridnav.lattice.load_control_set(gridnav.examples.path("nav2_lattice/diff_0.5m_5cm.json"))
+    vehicle = gridnav.Vehicle(footprint=TURTLEBOT_CAR.footprint, control_set=cs)
+    count, limit = (1, 100) if jit_disabled() else (4, 1500)
+    pairs = free_pose_pairs(grid, vehicle, count, seed=22)
+    options = {"algorithm": "state_lattice", "vehicle": vehicle, "max_expansions": limit, "allow_reverse": True}
+    lazy, whole = gridnav.Planner(grid, **options), gridnav.Planner(grid, **options)
+    whole._impl._take_field = lambda goal_cell: whole_map_field(whole._impl, goal_cell)
+    found = 0
+    for start, goal in pairs + pairs[:1]:
+        a, b = lazy.plan(start, goal), whole.plan(start, goal)
+        assert same_result(a, b), (start, goal)
+        found += a.found
+    assert found >= 1 or jit_disabled()
+
+
 @pytest.mark.kernel
 def test_a_planner_on_the_kernel_reuses_its_workspace_and_field_and_agrees_query_after_query():
     """Queries on one Planner share a workspace (nodes of the last query left behind in it) and the
@@ -520,11 +595,12 @@ def test_threads_sharing_a_kernel_planner_answer_as_the_reference_alone():
 
 
 def test_a_query_never_takes_the_obstacle_field_of_another_goal_cell_when_queries_interleave():
-    """Threads share a planner's cached obstacle field. One query stores the field of its goal cell and,
-    before it reads it back, another plans to another goal cell: each must still search with its own
-    goal's field, and the cache must still pair a field with its goal cell (the cache once held the
-    field and its goal cell in two attributes, so the first query took the second's field, and kept
-    giving it to later queries of its goal)."""
+    """Threads share a planner's obstacle fields, which every query's heuristic settles further. One query
+    takes the field of its goal cell and, before it reads it, another plans to another goal cell: each must
+    still search with its own goal's field (a planner once cached one field and its goal cell in two
+    attributes, so the first query took the second's field; a lazy field shared by both would be begun
+    again at the other goal under the first query), and a later query of the first goal cell must get
+    that goal's field again."""
     from gridnav.kinematic.hybrid_astar import HybridAStar
     from gridnav.registry import resolve
 
@@ -535,22 +611,24 @@ def test_a_query_never_takes_the_obstacle_field_of_another_goal_cell_when_querie
     class Interleaved(HybridAStar):
         armed = False
 
-        def __setattr__(self, name, value):
-            object.__setattr__(self, name, value)
-            if name.startswith("_field") and type(self).armed:
-                type(self).armed = False  # once: the other query runs between the store and the read
+        def _take_field(self, goal_cell):
+            field = super()._take_field(goal_cell)
+            if type(self).armed:
+                type(self).armed = False  # once: the other query runs between the taking and the reading
                 self.search(start, other, False)
+            return field
 
     expected = HybridAStar(grid, options).search(start, goal, False)
     assert expected.found and expected.expanded > 1
     planner = Interleaved(grid, options)
     Interleaved.armed = True
-    for _ in range(2):  # the query that was interleaved, then one that reads the cache it left
+    for _ in range(2):  # the query that was interleaved, then one that takes a field the two left idle
         result = planner.search(start, goal, False)
         assert (result.status, result.expanded, result.visited) == (expected.status, expected.expanded,
                                                                     expected.visited)
         assert result.path.tolist() == expected.path.tolist()
     assert not Interleaved.armed
+    assert sorted(f.source for f in planner._fields) == sorted([planner.bin_of(goal)[:2], planner.bin_of(other)[:2]])
 
 
 @pytest.mark.kernel

@@ -27,11 +27,16 @@ autonomous driving" (STAIR 2008), with the knobs of Nav2's Smac Hybrid-A* planne
    ``non_straight_penalty`` for an arc (plus ``change_penalty`` when the arc follows a different
    primitive), times ``reverse_penalty`` in reverse.
 6. Heuristic ``h``: the larger of the obstacle heuristic (the 8-neighbour distance field from the
-   goal's cell over the blocked cells, :func:`gridnav.distance_field`, in metres; computed once per
-   goal cell and reused by a :class:`gridnav.Planner`) and the obstacle-free curve length to the goal
-   pose (Reeds-Shepp or Dubins, exact). Neither is admissible for every map (the distance field is
-   between cell centres along king moves), so the search is not optimal; it is complete only up to
-   its bins, as every Hybrid A* is.
+   goal's cell over the blocked cells, :func:`gridnav.distance_field`, in metres) and the obstacle-free
+   curve length to the goal pose (Reeds-Shepp or Dubins, exact). Neither is admissible for every map
+   (the distance field is between cell centres along king moves), so the search is not optimal; it is
+   complete only up to its bins, as every Hybrid A* is. The field is computed lazily, as Nav2's
+   ``ObstacleHeuristic`` is: a Dijkstra from the goal's cell settles cells only until the cell asked
+   for is settled and resumes at the next ask (:class:`gridnav._kernels.fields.LazyField`, every value
+   the whole field's to the last bit), so a short query pays for the cells around it, not for the
+   map. A :class:`gridnav.Planner` keeps the fields it has begun and gives a query an idle one of the
+   same goal cell when there is one (its settled cells reused); each query running at the same time
+   has a field of its own.
 7. A successor enters its bin when the bin is not closed and it is cheaper than the pose there.
    With ``goal_tolerance=(metres, radians)`` a popped pose that near the goal pose ends the search.
 
@@ -49,12 +54,15 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+import threading
 import time
-from typing import Any
+from contextlib import contextmanager
+from typing import Any, Iterator
 
 import numpy as np
 
 from .._kernels._jit import njit
+from .._kernels.fields import LazyField, lazy_field_value
 from ..grid import Grid
 from ..result import PlanStatus, outcome
 from ..spaces import PoseSpace
@@ -247,8 +255,9 @@ def curve_cost(tables, params, poses, directions, goal, parent_index):
 @njit(cache=True)
 def heuristic(field, row, col, pose, goal, params, ints):
     """``max(obstacle heuristic, curve length)`` in metres for a pose in cell ``(row, col)``; ``inf`` when the
-    goal's cell is out of reach from it (then no curve length is computed)."""
-    obstacle = field[row, col]
+    goal's cell is out of reach from it (then no curve length is computed). ``field`` is the goal cell's
+    :attr:`LazyField.arrays <gridnav._kernels.fields.LazyField.arrays>` (settled as far as this cell)."""
+    obstacle = lazy_field_value(field, row, col) * params[P_RES]
     if not math.isfinite(obstacle):
         return math.inf
     if ints[I_REVERSES]:
@@ -317,34 +326,52 @@ class HybridAStar:
         self.params, self.ints = params, ints
         #: The most poses of one primitive, its start included.
         self.primitive_rows = max(straight_pieces, arc_pieces) + 1
-        self._field_cache: tuple[tuple[int, int], np.ndarray] | None = None
+        self._init_fields()
+
+    def _init_fields(self) -> None:
+        """The obstacle fields: none made yet (:meth:`obstacle_field` makes them, one per concurrent query)."""
+        self._field_lock = threading.Lock()  # taken to choose an idle field and to make one
+        self._fields: list[LazyField] = []  # every field made: the most queries that ran at once
+        self._idle_fields: list[LazyField] = []
 
     # ------------------------------------------------------------------ the hooks
     def bin_of(self, pose: tuple[float, float, float]) -> tuple[int, int, int]:
         """``(row, col, heading bin)`` of a pose on the map."""
         return bin_of(pose[0], pose[1], pose[2], self.params, self.ints)
 
-    def obstacle_field(self, goal_cell: tuple[int, int]) -> np.ndarray:
-        """Metres from each cell to the goal's cell by king moves between free cells (cached per goal cell)."""
-        cached = self._field_cache  # one read: threads sharing the planner each get a field and its goal cell
-        if cached is not None and cached[0] == goal_cell:
-            return cached[1]
-        from ..fields import distance_field
+    @contextmanager
+    def obstacle_field(self, goal_cell: tuple[int, int]) -> Iterator[LazyField]:
+        """The field of cells (king moves between free cells, no corner cut) to ``goal_cell``, for one query.
 
-        field = distance_field(Grid(self.grid.blocked), goal_cell, neighborhood=8, corner_cutting="never") * self.res
-        self._field_cache = (goal_cell, field)
+        A lazy field (module docstring, step 6) of the planner's that no other query holds: an idle one of
+        ``goal_cell`` when there is one (what it has settled is kept), else another idle one begun again
+        at ``goal_cell``, else a new one. It is the caller's until the ``with`` block ends. Values are in
+        cells; the heuristic multiplies them by the resolution.
+        """
+        field = self._take_field(goal_cell)
+        try:
+            yield field
+        finally:
+            self._idle_fields.append(field)
+
+    def _take_field(self, goal_cell: tuple[int, int]) -> LazyField:
+        with self._field_lock:
+            idle = self._idle_fields
+            for i in range(len(idle) - 1, -1, -1):
+                if idle[i].source == goal_cell:
+                    return idle.pop(i)
+            if idle:
+                field = idle.pop()
+            else:
+                field = self._fields[0].on_map() if self._fields else LazyField.for_grid(Grid(self.grid.blocked))
+                self._fields.append(field)
+        field.start(goal_cell)
         return field
 
-    @property
-    def _field(self) -> np.ndarray | None:
-        """The obstacle field of the last goal cell (None before the first query)."""
-        cached = self._field_cache
-        return None if cached is None else cached[1]
-
     def heuristic(self, pose: tuple[float, float, float], cell: tuple[int, int],
-                  goal: tuple[float, float, float], field: np.ndarray) -> float:
+                  goal: tuple[float, float, float], field: LazyField) -> float:
         """``max(obstacle heuristic, curve length)`` in metres; ``inf`` when the goal's cell is out of reach."""
-        return heuristic(field, cell[0], cell[1], pose, goal, self.params, self.ints)
+        return heuristic(field.arrays, cell[0], cell[1], pose, goal, self.params, self.ints)
 
     def successors(self, pose: tuple[float, float, float]):
         """``(index, end pose, poses (k, 3), direction, length)`` of each free primitive from ``pose``.
@@ -388,59 +415,59 @@ class HybridAStar:
     def search(self, start: tuple[float, float, float], goal: tuple[float, float, float], trace: bool):
         began = time.perf_counter()
         goal_bin = self.bin_of(goal)
-        field = self.obstacle_field(goal_bin[:2])
-        start_bin = self.bin_of(start)
-        h0 = self.heuristic(start, start_bin[:2], goal, field)
-        # 1) Bins: per bin its best pose, g, parent bin, the primitive that reached it and its poses.
-        pose_of = {start_bin: start}
-        g_of = {start_bin: 0.0}
-        parent_of: dict[tuple[int, int, int], Any] = {start_bin: None}
-        move_of: dict[tuple[int, int, int], Any] = {start_bin: (-1, None, 1, 0.0)}
-        closed: set[tuple[int, int, int]] = set()
-        counter = itertools.count()  # ties go to the first pushed: the heap never compares bins
-        open_list = [(h0, h0, next(counter), start_bin)]
-        expanded = 0
-        closest = math.inf
-        countdown = 0
-        while open_list:
-            # 2) Pick the bin of least f (then least h); skip entries left behind by a cheaper pose.
-            f, h, _, node = heapq.heappop(open_list)
-            if node in closed or f > g_of[node] + h + 1e-12 * max(1.0, f):
-                continue
-            if self.max_expansions is not None and expanded >= self.max_expansions:
-                return outcome(PlanStatus.LIMIT_REACHED, expanded=expanded, visited=len(g_of))
-            if self.time_limit_s is not None and time.perf_counter() - began > self.time_limit_s:
-                return outcome(PlanStatus.LIMIT_REACHED, expanded=expanded, visited=len(g_of))
-            closed.add(node)
-            expanded += 1
-            pose = pose_of[node]
-            index = move_of[node][0]
-            if self.reached(pose, goal):
-                return self._found(node, None, pose_of, parent_of, move_of, g_of[node], expanded, len(g_of))
-            # 3) Analytic expansion at an interval that shrinks with the least estimate seen.
-            closest = min(closest, h / self.res)
-            countdown -= 1
-            if math.isfinite(closest) and (countdown <= 0 or node[:2] == goal_bin[:2]):
-                countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
-                shot = self.analytic_expansion(pose, goal, index)
-                if shot is not None:
-                    return self._found(node, shot, pose_of, parent_of, move_of, g_of[node] + shot[3], expanded,
-                                       len(g_of))
-            # 4)-7) Successors into their bins.
-            for child_index, end, poses, direction, length in self.successors(pose):
-                child = self.bin_of(end)
-                if child in closed or child == node:
+        with self.obstacle_field(goal_bin[:2]) as field:  # this query's own: others may run meanwhile
+            start_bin = self.bin_of(start)
+            h0 = self.heuristic(start, start_bin[:2], goal, field)
+            # 1) Bins: per bin its best pose, g, parent bin, the primitive that reached it and its poses.
+            pose_of = {start_bin: start}
+            g_of = {start_bin: 0.0}
+            parent_of: dict[tuple[int, int, int], Any] = {start_bin: None}
+            move_of: dict[tuple[int, int, int], Any] = {start_bin: (-1, None, 1, 0.0)}
+            closed: set[tuple[int, int, int]] = set()
+            counter = itertools.count()  # ties go to the first pushed: the heap never compares bins
+            open_list = [(h0, h0, next(counter), start_bin)]
+            expanded = 0
+            closest = math.inf
+            countdown = 0
+            while open_list:
+                # 2) Pick the bin of least f (then least h); skip entries left behind by a cheaper pose.
+                f, h, _, node = heapq.heappop(open_list)
+                if node in closed or f > g_of[node] + h + 1e-12 * max(1.0, f):
                     continue
-                g = g_of[node] + self.step_cost(child_index, index, end, length)
-                if g >= g_of.get(child, math.inf):
-                    continue
-                h_child = self.heuristic(end, child[:2], goal, field)
-                if not math.isfinite(h_child):
-                    continue
-                pose_of[child], g_of[child], parent_of[child] = end, g, node
-                move_of[child] = (child_index, poses, direction, length)
-                heapq.heappush(open_list, (g + h_child, h_child, next(counter), child))
-        return outcome(PlanStatus.NO_PATH, expanded=expanded, visited=len(g_of))
+                if self.max_expansions is not None and expanded >= self.max_expansions:
+                    return outcome(PlanStatus.LIMIT_REACHED, expanded=expanded, visited=len(g_of))
+                if self.time_limit_s is not None and time.perf_counter() - began > self.time_limit_s:
+                    return outcome(PlanStatus.LIMIT_REACHED, expanded=expanded, visited=len(g_of))
+                closed.add(node)
+                expanded += 1
+                pose = pose_of[node]
+                index = move_of[node][0]
+                if self.reached(pose, goal):
+                    return self._found(node, None, pose_of, parent_of, move_of, g_of[node], expanded, len(g_of))
+                # 3) Analytic expansion at an interval that shrinks with the least estimate seen.
+                closest = min(closest, h / self.res)
+                countdown -= 1
+                if math.isfinite(closest) and (countdown <= 0 or node[:2] == goal_bin[:2]):
+                    countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
+                    shot = self.analytic_expansion(pose, goal, index)
+                    if shot is not None:
+                        return self._found(node, shot, pose_of, parent_of, move_of, g_of[node] + shot[3], expanded,
+                                           len(g_of))
+                # 4)-7) Successors into their bins.
+                for child_index, end, poses, direction, length in self.successors(pose):
+                    child = self.bin_of(end)
+                    if child in closed or child == node:
+                        continue
+                    g = g_of[node] + self.step_cost(child_index, index, end, length)
+                    if g >= g_of.get(child, math.inf):
+                        continue
+                    h_child = self.heuristic(end, child[:2], goal, field)
+                    if not math.isfinite(h_child):
+                        continue
+                    pose_of[child], g_of[child], parent_of[child] = end, g, node
+                    move_of[child] = (child_index, poses, direction, length)
+                    heapq.heappush(open_list, (g + h_child, h_child, next(counter), child))
+            return outcome(PlanStatus.NO_PATH, expanded=expanded, visited=len(g_of))
 
     def _found(self, node, shot, pose_of, parent_of, move_of, cost, expanded, visited):
         """The result: poses from the start through the bins' primitives (and the analytic curve)."""

@@ -24,8 +24,10 @@ last bit. It calls the reference's own compiled steps (:func:`~gridnav.kinematic
   can read the clock, which compiled code cannot.
 
 A :class:`HybridAStarKernel` is built once per :class:`gridnav.Planner` and keeps one workspace per
-query running at the same time (threads), reused by later queries. The obstacle field is computed in
-Python once per goal cell, as the reference does, and handed to the kernel.
+query running at the same time (threads), reused by later queries. The obstacle field is the
+reference's lazy field (:meth:`~gridnav.kinematic.hybrid_astar.HybridAStar.obstacle_field`, one per
+query running at the same time), its arrays handed to the kernel: the shared ``heuristic`` step settles
+its cells as the search asks for them, in either engine.
 """
 
 from __future__ import annotations
@@ -97,8 +99,10 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
     ``FOUND`` (``state[S_FOUND]`` the node, ``state[S_SHOT]`` 1 when the analytic curve ends the path,
     ``fstate[F_COST]`` the cost), ``NO_PATH``, ``LIMIT_REACHED`` (``max_expansions``), ``PAUSED`` (after
     ``budget`` expansions) or ``FULL`` (``state[S_FULL]`` names the array to grow); the last two are
-    called again with ``fresh`` 0 to go on. ``poses``, ``cells`` and ``lengths`` are scratch rows of one
-    primitive; ``keys_f`` / ``keys_i`` two floats and their int64 view (the keys' bits).
+    called again with ``fresh`` 0 to go on. ``field`` is the goal cell's lazy obstacle field
+    (:attr:`gridnav._kernels.fields.LazyField.arrays`), settled by the heuristic as far as it asks;
+    ``poses``, ``cells`` and ``lengths`` are scratch rows of one primitive; ``keys_f`` / ``keys_i`` two
+    floats and their int64 view (the keys' bits).
     """
     pos = nodes_i[0, :0]  # no heap positions: lazy deletion, as the reference
     n_primitives = ints[I_PRIMITIVES]
@@ -369,9 +373,13 @@ class HybridAStarKernel(HybridAStar, _WorkspacePool):
 
     @property
     def workspace_bytes(self) -> int:  # type: ignore[override]
-        """Bytes held by every workspace made so far (the per-bin index counted whole, though mostly unmapped)."""
+        """Bytes held by every workspace and obstacle field made so far (the per-bin index and the fields' arrays
+        counted whole, though mostly unmapped; the fields' map buffer once)."""
         with self._lock:
-            return int(sum(ws.nbytes for ws in self._workspaces))
+            held = sum(ws.nbytes for ws in self._workspaces)
+        with self._field_lock:
+            fields = list(self._fields)
+        return int(held + sum(f.nbytes for f in fields) + (fields[0].map.nbytes if fields else 0))
 
     def _warm_up(self) -> None:
         """A query that runs both compiled functions (a goal on the start: the first analytic curve ends it)."""
@@ -385,7 +393,11 @@ class HybridAStarKernel(HybridAStar, _WorkspacePool):
         """Plan between free poses (the reference's ``search``); safe to call from several threads."""
         began = _clock()
         deadline = None if self.time_limit_s is None else began + self.time_limit_s
-        field = self.obstacle_field(self.bin_of(goal)[:2])
+        with self.obstacle_field(self.bin_of(goal)[:2]) as lazy:  # this query's own, as the workspace
+            return self._search(start, goal, lazy.arrays, deadline)
+
+    def _search(self, start: tuple[float, float, float], goal: tuple[float, float, float], field: tuple,
+                deadline: float | None) -> PlanResult:
         ws = self._take()
         try:
             def call(fresh: int, budget: int) -> int:

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from .._kernels.fields import LazyField
 from ..errors import InvalidRequestError
 from ..grid import Grid
 from ..result import PlanResult, PlanStatus, outcome
@@ -123,7 +124,7 @@ class StateLattice(HybridAStar):
         self.time_limit_s = options.time_limit_s
         self.primitives = ()  # the base's steering table: not a lattice's (its moves are self.moves)
         self.moves = self._moves(cs)
-        self._field_cache: tuple[tuple[int, int], np.ndarray] | None = None  # Hybrid A*'s obstacle field cache
+        self._init_fields()  # Hybrid A*'s obstacle fields
 
     def _moves(self, cs: Any) -> list[list[_Move]]:
         """Per heading, the moves a pose at it may make: the forward primitives, then the reversed ones."""
@@ -185,12 +186,12 @@ class StateLattice(HybridAStar):
         return float(dubins_core.dubins_length(pose, goal, self.radius))
 
     def heuristic(self, pose: tuple[float, float, float], cell: tuple[int, int],
-                  goal: tuple[float, float, float], field: np.ndarray) -> float:
+                  goal: tuple[float, float, float], field: LazyField) -> float:
         """``max(obstacle heuristic, curve length)`` in metres; ``inf`` when the goal's cell is out of reach."""
-        obstacle = field[cell]
+        obstacle = field.value(*cell) * self.res
         if not math.isfinite(obstacle):
             return math.inf
-        return max(float(obstacle), self.curve_length(pose, goal))
+        return max(obstacle, self.curve_length(pose, goal))
 
     def reached(self, pose: tuple[float, float, float], goal: tuple[float, float, float]) -> bool:
         """Whether ``pose`` is within ``goal_tolerance`` of the goal (never, without a tolerance)."""
