@@ -14,8 +14,8 @@ pose, cost). A figure is the median (or 95th percentile) over the queries of a q
 ``time_s`` over its rounds; the ratio is the reference's over the kernel's, per query, then its
 median. ``max_expansions`` caps the queries that would search the whole map (both engines stop at the
 same expansion). The first plan of a fresh process (``Planner(...).plan(...)`` with numba's cache
-warm: importing gridnav and numba, loading the kernel, the footprint tables, the obstacle field and
-the search) is timed in a subprocess, several times. The machine's load average is recorded at the
+warm: importing gridnav and numba, loading the kernel, the footprint tables, the lazy obstacle field
+and the search) is timed in a subprocess, several times. The machine's load average is recorded at the
 start and the end. Results: ``bench/results/hybrid_astar_engines.json`` and ``.md``.
 """
 
@@ -70,8 +70,10 @@ t.append(time.perf_counter())
 from gridnav.kinematic.footprint import shared_checker
 shared_checker(grid, car, {bins})
 t.append(time.perf_counter())
-from gridnav.fields import distance_field
-distance_field(gridnav.Grid(grid.blocked[:0 + 2, :2] & False), (0, 0), neighborhood=8, corner_cutting="never")
+from gridnav._kernels.fields import LazyField
+field = LazyField.for_grid(gridnav.Grid(grid.blocked[:2, :2] & False))
+field.start((0, 0))
+field.value(1, 1)
 t.append(time.perf_counter())
 planner = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=car, heading_bins={bins})
 t.append(time.perf_counter())
@@ -80,7 +82,7 @@ t.append(time.perf_counter())
 print(*[b - a for a, b in zip(t, t[1:])])
 """
 STAGES = ("importing numba", "importing scipy.ndimage", "the footprint tables (numba's first load)",
-          "loading the distance-field kernel (a field on a tiny map)", "Planner: loading the Hybrid A* kernel",
+          "loading the lazy obstacle field's kernel (a field on a tiny map)", "Planner: loading the Hybrid A* kernel",
           "the plan (the obstacle field and the search)")
 
 
@@ -163,8 +165,8 @@ def markdown(data: dict) -> str:
            f"{meta['map']}; footprint 0.5 x 0.3 m, turning radius {settings['radius']} m, "
            f"{settings['heading_bins']} heading bins; {settings['queries']} seeded random free pose pairs 2-10 m apart "
            f"per motion, each planned {settings['rounds']} times by each engine in turn; max_expansions "
-           f"{settings['max_expansions']}. `time_s` per query (the search, the obstacle field of a new goal cell "
-           f"included), median over its rounds; every kernel result equals the reference's (status, expanded, "
+           f"{settings['max_expansions']}. `time_s` per query (the search, the cells of the lazy obstacle field it "
+           f"settles included), median over its rounds; every kernel result equals the reference's (status, expanded, "
            f"visited, every pose, cost).", "",
            "| motion | queries (found / no path / limit) | expansions (median, max) | reference median ms | "
            "reference p95 ms | kernel median ms | kernel p95 ms | reference / kernel (median of per-query ratios) |",
