@@ -221,20 +221,37 @@ def test_a_dubins_car_facing_a_dead_end_cannot_turn_back():
 
 def test_a_planner_reuses_the_obstacle_heuristic_for_the_same_goal_cell():
     """A later query to the same goal cell gets the field its first query began, with the cells it settled; a
-    query to another goal cell begins it again (a new generation of its stamps)."""
+    query to another goal cell begins it again (a new generation of its stamps). The starts are below the
+    door, so no query ends on the start's curve and every one asks the field."""
     from gridnav._kernels.fields import LF_GEN
 
     grid = door_map()
     planner = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=LIMIT)
-    planner.plan((-0.5, 3.0, 0.0), (1.5, 3.0, 0.0))
+    assert planner.plan((-0.5, 2.3, 0.0), (1.5, 3.0, 0.0)).expanded > 1
     (field,) = planner._impl._fields
     generation, settled = int(field._state[LF_GEN]), field.settled
     assert field.source == planner._impl.bin_of((1.5, 3.0, 0.0))[:2] and settled > 0
-    planner.plan((-0.6, 2.9, 0.3), (1.5, 3.0, 0.2))
+    assert planner.plan((-0.6, 2.2, 0.3), (1.5, 3.0, 0.2)).expanded > 1
     assert planner._impl._fields == [field] and int(field._state[LF_GEN]) == generation
     assert field.settled >= settled
-    planner.plan((-0.5, 3.0, 0.0), (1.0, 3.0, 0.0))
+    planner.plan((-0.5, 2.3, 0.0), (1.0, 3.0, 0.0))
     assert planner._impl._fields == [field] and int(field._state[LF_GEN]) == generation + 1
+
+
+def test_a_query_that_ends_on_the_start_s_curve_never_asks_the_obstacle_field():
+    """Through the door in a straight line: the start's curve is free, so the search ends at its first
+    expansion without the field settling a cell (it used to settle the map out to the start first), with the
+    answer of the search that asks first (the whole map's field)."""
+    grid = door_map()
+    start, goal = (-0.5, 3.0, 0.0), (1.5, 3.0, 0.0)
+    for backend in ("python", "numba"):
+        planner = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=LIMIT, backend=backend)
+        result = planner.plan(start, goal)
+        assert result.found and (result.expanded, result.visited) == (1, 1)
+        assert [f.settled for f in planner._impl._fields] == [0]
+        whole = gridnav.Planner(grid, algorithm="hybrid_astar", vehicle=CAR, max_expansions=LIMIT, backend=backend)
+        whole._impl._take_field = lambda goal_cell, impl=whole._impl: whole_map_field(impl, goal_cell)
+        assert same_result(result, whole.plan(start, goal))
 
 
 # ---------------------------------------------------------------- the conformance suite's pose checks

@@ -15,7 +15,12 @@ autonomous driving" (STAIR 2008), with the knobs of Nav2's Smac Hybrid-A* planne
    is sampled at most one cell apart and checked by the footprint checker's step rule; when it is free
    the search ends on it, so the path ends exactly at the goal pose. The interval shrinks near the
    goal: ``max(1, floor(h_min / analytic_expansion_ratio))`` expansions, ``h_min`` the least estimate
-   (in cells) seen so far and the ratio Nav2's ``analytic_expansion_ratio`` default 3.5.
+   (in cells) seen so far and the ratio Nav2's ``analytic_expansion_ratio`` default 3.5. The start's
+   curve is tried before the start's estimate is asked for (step 6), so a query that ends on it
+   leaves the obstacle field unsettled out to the start. The answer is the one of asking first: the
+   curve is tried at the first expansion whenever the estimate is finite, and a free curve keeps the
+   reference point inside free cells all the way (its footprint, grown by the step rule, touches no
+   blocked cell), so the start's cell reaches the goal's by king moves and the estimate is finite.
 4. Successors: the motion primitives from the bin's pose, straight and the two arcs of the minimum
    turning radius ``R`` forward, and the same three in reverse for Reeds-Shepp. As in Nav2's
    ``HybridMotionTable`` the arcs turn by a whole number of heading bins, at least the angle whose
@@ -417,7 +422,6 @@ class HybridAStar:
         goal_bin = self.bin_of(goal)
         with self.obstacle_field(goal_bin[:2]) as field:  # this query's own: others may run meanwhile
             start_bin = self.bin_of(start)
-            h0 = self.heuristic(start, start_bin[:2], goal, field)
             # 1) Bins: per bin its best pose, g, parent bin, the primitive that reached it and its poses.
             pose_of = {start_bin: start}
             g_of = {start_bin: 0.0}
@@ -425,7 +429,7 @@ class HybridAStar:
             move_of: dict[tuple[int, int, int], Any] = {start_bin: (-1, None, 1, 0.0)}
             closed: set[tuple[int, int, int]] = set()
             counter = itertools.count()  # ties go to the first pushed: the heap never compares bins
-            open_list = [(h0, h0, next(counter), start_bin)]
+            open_list = [(0.0, 0.0, next(counter), start_bin)]  # the only entry: its estimate waits for step 3
             expanded = 0
             closest = math.inf
             countdown = 0
@@ -444,12 +448,19 @@ class HybridAStar:
                 index = move_of[node][0]
                 if self.reached(pose, goal):
                     return self._found(node, None, pose_of, parent_of, move_of, g_of[node], expanded, len(g_of))
-                # 3) Analytic expansion at an interval that shrinks with the least estimate seen.
+                # 3) Analytic expansion at an interval that shrinks with the least estimate seen. The start
+                #    tries its curve first and asks for its estimate only when the curve is blocked.
+                if expanded == 1:
+                    shot = self.analytic_expansion(pose, goal, index)
+                    if shot is not None:
+                        return self._found(node, shot, pose_of, parent_of, move_of, g_of[node] + shot[3], expanded,
+                                           len(g_of))
+                    h = self.heuristic(start, start_bin[:2], goal, field)
                 closest = min(closest, h / self.res)
                 countdown -= 1
                 if math.isfinite(closest) and (countdown <= 0 or node[:2] == goal_bin[:2]):
                     countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
-                    shot = self.analytic_expansion(pose, goal, index)
+                    shot = self.analytic_expansion(pose, goal, index) if expanded > 1 else None  # the start's: blocked
                     if shot is not None:
                         return self._found(node, shot, pose_of, parent_of, move_of, g_of[node] + shot[3], expanded,
                                            len(g_of))

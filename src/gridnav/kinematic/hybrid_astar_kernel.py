@@ -117,13 +117,12 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
         # 1) The start's bin, g = 0, on the open list.
         sr, sc, sk = bin_of(start[0], start[1], start[2], params, ints)
         b = (sr * cols + sc) * bins + sk
-        h0 = heuristic(field, sr, sc, start, goal, params, ints)
         nodes_i[0, N_BIN], nodes_i[0, N_PARENT], nodes_i[0, N_MOVE], nodes_i[0, N_CLOSED] = b, -1, -1, 0
         nodes_f[0, N_G], nodes_f[0, N_X], nodes_f[0, N_Y], nodes_f[0, N_YAW] = 0.0, start[0], start[1], start[2]
         index[b] = 0
         expanded, visited, counter, countdown, closest = 0, 1, 1, 0, math.inf
         state[S_FOUND], state[S_SHOT] = -1, 0
-        k0 = _key(h0, keys_f, keys_i)
+        k0 = _key(0.0, keys_f, keys_i)  # the only entry: its estimate waits for step 3, as the reference's
         ol = ol_push(heap, pos, ol_new(0), 0, k0, k0, 0)
     else:
         expanded, visited, counter = state[S_EXPANDED], state[S_VISITED], state[S_COUNTER]
@@ -168,14 +167,11 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
             fstate[F_COST] = g
             status = FOUND
             break
-        # 3) Analytic expansion at an interval that shrinks with the least estimate seen.
-        if h / res < closest:
-            closest = h / res
-        countdown -= 1
+        # 3) Analytic expansion at an interval that shrinks with the least estimate seen. The start tries its
+        #    curve first and asks for its estimate only when the curve is blocked.
         b = nodes_i[node, N_BIN]
         cell = b // bins
-        if math.isfinite(closest) and (countdown <= 0 or (cell // cols == goal_r and cell % cols == goal_c)):
-            countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
+        if expanded == 1:
             curve, directions, _ = curve_samples(pose, goal, params, ints)
             free, cost = curve_cost(tables, params, curve, directions, goal, move)
             if free:
@@ -183,6 +179,20 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
                 fstate[F_COST] = g + cost
                 status = FOUND
                 break
+            h = heuristic(field, cell // cols, cell % cols, pose, goal, params, ints)
+        if h / res < closest:
+            closest = h / res
+        countdown -= 1
+        if math.isfinite(closest) and (countdown <= 0 or (cell // cols == goal_r and cell % cols == goal_c)):
+            countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
+            if expanded > 1:  # the start's curve is blocked (tried above)
+                curve, directions, _ = curve_samples(pose, goal, params, ints)
+                free, cost = curve_cost(tables, params, curve, directions, goal, move)
+                if free:
+                    state[S_FOUND], state[S_SHOT] = node, 1
+                    fstate[F_COST] = g + cost
+                    status = FOUND
+                    break
         # 4)-7) Successors into their bins.
         for p in range(n_primitives):
             pieces = free_primitive(tables, params, ints, pose, p, poses, cells, lengths)
