@@ -24,8 +24,10 @@ last bit. It calls the reference's own compiled steps (:func:`~gridnav.kinematic
   can read the clock, which compiled code cannot.
 
 A :class:`HybridAStarKernel` is built once per :class:`gridnav.Planner` and keeps one workspace per
-query running at the same time (threads), reused by later queries. The obstacle field is computed in
-Python once per goal cell, as the reference does, and handed to the kernel.
+query running at the same time (threads), reused by later queries. The obstacle field is the
+reference's lazy field (:meth:`~gridnav.kinematic.hybrid_astar.HybridAStar.obstacle_field`, one per
+query running at the same time), its arrays handed to the kernel: the shared ``heuristic`` step settles
+its cells as the search asks for them, in either engine.
 """
 
 from __future__ import annotations
@@ -97,8 +99,10 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
     ``FOUND`` (``state[S_FOUND]`` the node, ``state[S_SHOT]`` 1 when the analytic curve ends the path,
     ``fstate[F_COST]`` the cost), ``NO_PATH``, ``LIMIT_REACHED`` (``max_expansions``), ``PAUSED`` (after
     ``budget`` expansions) or ``FULL`` (``state[S_FULL]`` names the array to grow); the last two are
-    called again with ``fresh`` 0 to go on. ``poses``, ``cells`` and ``lengths`` are scratch rows of one
-    primitive; ``keys_f`` / ``keys_i`` two floats and their int64 view (the keys' bits).
+    called again with ``fresh`` 0 to go on. ``field`` is the goal cell's lazy obstacle field
+    (:attr:`gridnav._kernels.fields.LazyField.arrays`), settled by the heuristic as far as it asks;
+    ``poses``, ``cells`` and ``lengths`` are scratch rows of one primitive; ``keys_f`` / ``keys_i`` two
+    floats and their int64 view (the keys' bits).
     """
     pos = nodes_i[0, :0]  # no heap positions: lazy deletion, as the reference
     n_primitives = ints[I_PRIMITIVES]
@@ -113,13 +117,12 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
         # 1) The start's bin, g = 0, on the open list.
         sr, sc, sk = bin_of(start[0], start[1], start[2], params, ints)
         b = (sr * cols + sc) * bins + sk
-        h0 = heuristic(field, sr, sc, start, goal, params, ints)
         nodes_i[0, N_BIN], nodes_i[0, N_PARENT], nodes_i[0, N_MOVE], nodes_i[0, N_CLOSED] = b, -1, -1, 0
         nodes_f[0, N_G], nodes_f[0, N_X], nodes_f[0, N_Y], nodes_f[0, N_YAW] = 0.0, start[0], start[1], start[2]
         index[b] = 0
         expanded, visited, counter, countdown, closest = 0, 1, 1, 0, math.inf
         state[S_FOUND], state[S_SHOT] = -1, 0
-        k0 = _key(h0, keys_f, keys_i)
+        k0 = _key(0.0, keys_f, keys_i)  # the only entry: its estimate waits for step 3, as the reference's
         ol = ol_push(heap, pos, ol_new(0), 0, k0, k0, 0)
     else:
         expanded, visited, counter = state[S_EXPANDED], state[S_VISITED], state[S_COUNTER]
@@ -164,14 +167,11 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
             fstate[F_COST] = g
             status = FOUND
             break
-        # 3) Analytic expansion at an interval that shrinks with the least estimate seen.
-        if h / res < closest:
-            closest = h / res
-        countdown -= 1
+        # 3) Analytic expansion at an interval that shrinks with the least estimate seen. The start tries its
+        #    curve first and asks for its estimate only when the curve is blocked.
         b = nodes_i[node, N_BIN]
         cell = b // bins
-        if math.isfinite(closest) and (countdown <= 0 or (cell // cols == goal_r and cell % cols == goal_c)):
-            countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
+        if expanded == 1:
             curve, directions, _ = curve_samples(pose, goal, params, ints)
             free, cost = curve_cost(tables, params, curve, directions, goal, move)
             if free:
@@ -179,6 +179,20 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
                 fstate[F_COST] = g + cost
                 status = FOUND
                 break
+            h = heuristic(field, cell // cols, cell % cols, pose, goal, params, ints)
+        if h / res < closest:
+            closest = h / res
+        countdown -= 1
+        if math.isfinite(closest) and (countdown <= 0 or (cell // cols == goal_r and cell % cols == goal_c)):
+            countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
+            if expanded > 1:  # the start's curve is blocked (tried above)
+                curve, directions, _ = curve_samples(pose, goal, params, ints)
+                free, cost = curve_cost(tables, params, curve, directions, goal, move)
+                if free:
+                    state[S_FOUND], state[S_SHOT] = node, 1
+                    fstate[F_COST] = g + cost
+                    status = FOUND
+                    break
         # 4)-7) Successors into their bins.
         for p in range(n_primitives):
             pieces = free_primitive(tables, params, ints, pose, p, poses, cells, lengths)
@@ -369,9 +383,13 @@ class HybridAStarKernel(HybridAStar, _WorkspacePool):
 
     @property
     def workspace_bytes(self) -> int:  # type: ignore[override]
-        """Bytes held by every workspace made so far (the per-bin index counted whole, though mostly unmapped)."""
+        """Bytes held by every workspace and obstacle field made so far (the per-bin index and the fields' arrays
+        counted whole, though mostly unmapped; the fields' map buffer once)."""
         with self._lock:
-            return int(sum(ws.nbytes for ws in self._workspaces))
+            held = sum(ws.nbytes for ws in self._workspaces)
+        with self._field_lock:
+            fields = list(self._fields)
+        return int(held + sum(f.nbytes for f in fields) + (fields[0].map.nbytes if fields else 0))
 
     def _warm_up(self) -> None:
         """A query that runs both compiled functions (a goal on the start: the first analytic curve ends it)."""
@@ -385,7 +403,11 @@ class HybridAStarKernel(HybridAStar, _WorkspacePool):
         """Plan between free poses (the reference's ``search``); safe to call from several threads."""
         began = _clock()
         deadline = None if self.time_limit_s is None else began + self.time_limit_s
-        field = self.obstacle_field(self.bin_of(goal)[:2])
+        with self.obstacle_field(self.bin_of(goal)[:2]) as lazy:  # this query's own, as the workspace
+            return self._search(start, goal, lazy.arrays, deadline)
+
+    def _search(self, start: tuple[float, float, float], goal: tuple[float, float, float], field: tuple,
+                deadline: float | None) -> PlanResult:
         ws = self._take()
         try:
             def call(fresh: int, budget: int) -> int:
