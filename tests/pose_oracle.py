@@ -25,6 +25,9 @@ INTERPOLATED = 10  # poses checked inside each step, besides its two ends
 # rad say, is reached by a curve of no length: the path ends on that pose, then the goal, the same point and
 # headings this close. Allowed at the path's end only; anywhere else a car's path never turns in place.
 END_TURN = 5e-10
+# The end of a curve lies within 5e-10 of (the radius plus its length) of its goal (docs/kinematic.md), where the
+# path's last pose is the goal itself: the last step's end is known to that much, and its heading to END_TURN.
+END_PRECISION = 5e-10
 
 
 def blocked_squares(blocked: np.ndarray, resolution: float, origin) -> shapely.Geometry:
@@ -126,13 +129,23 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
     length = 0.0
     for i, pose in enumerate(poses):
         assert not walls.intersects(body(vehicle, pose)), ("pose", i, pose)
+    # What two poses say of the motion between them is known only to the rounding of their coordinates (a few
+    # units in the last place of the largest): a step of 1e-10 m at x = 1 m has its direction to 4e-6 rad. The
+    # motion checks below allow that much (and the curve's end precision at the last step), nothing more; the
+    # footprints are checked exactly all the same.
+    position_noise = 4 * float(np.spacing(max(1.0, float(np.abs(poses[:, :2]).max()))))
+    heading_noise = 4 * float(np.spacing(math.pi))
+    total = float(np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T))) if len(poses) > 1 else 0.0
     for i in range(len(poses) - 1):
         a, b = poses[i], poses[i + 1]
         turn = wrap(b[2] - a[2])
         chord = math.hypot(b[0] - a[0], b[1] - a[1])
+        last = i == len(poses) - 2
+        noise = position_noise + (END_PRECISION * ((R or 0.0) + total) if last else 0.0)
+        turn_noise = heading_noise + (END_TURN if last else 0.0)
         if chord == 0.0:
             if not turn_in_place:
-                limit = END_TURN if i == len(poses) - 2 else 1e-12  # a cusp's pose, twice; or the goal (END_TURN)
+                limit = END_TURN if last else 1e-12  # a cusp's pose, twice; or the goal (END_TURN)
                 assert abs(turn) < limit, ("a turn in place", i)
             for k in range(1, INTERPOLATED + 1):  # the body swept about the reference point
                 q = between(a, b, k / (INTERPOLATED + 1))
@@ -147,11 +160,14 @@ def check_pose_path(grid, vehicle, poses, directions, start, goal, tolerance=Non
             pass  # an omnidirectional slide: across the heading, which stays
         else:
             # Curvature from the two poses: the circle through them tangent to both headings.
+            # (The heading can turn by no more than the longest chord the rounded poses allow, over R.)
             curvature = 2 * math.sin(abs(turn) / 2) / chord
             if R is not None:
-                assert curvature <= (1 + curvature_slack) / R, ("curvature", i, 1 / max(curvature, 1e-300), R)
-            # Never sideways: the chord runs along the mean heading, ahead forward and behind in reverse.
-            slack = max(1e-6, curvature_slack) + (abs(turn) / 2 if junctions else 0.0)
+                assert 2 * math.sin(max(0.0, abs(turn) - turn_noise) / 2) <= (chord + noise) * (1 + curvature_slack) / R, \
+                    ("curvature", i, 1 / max(curvature, 1e-300), R)
+            # Never sideways: the chord runs along the mean heading, ahead forward and behind in reverse (its
+            # direction known to noise / chord).
+            slack = max(1e-6, curvature_slack) + (abs(turn) / 2 if junctions else 0.0) + noise / chord + turn_noise
             assert abs(abs(offset) - expected) <= slack, ("sideways or the wrong direction", i, offset)
         for k in range(1, INTERPOLATED + 1):
             q = between(a, b, k / (INTERPOLATED + 1))

@@ -330,6 +330,31 @@ def test_a_goal_that_is_the_start_but_for_the_last_bits_of_its_yaw_is_still_the_
     check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal)
 
 
+@pytest.mark.parametrize("motion", ["reeds_shepp", "dubins"])
+def test_goals_a_few_ulps_and_nanoradians_from_the_start_give_paths_the_validator_passes(motion):
+    """Conformance draws: goals within units in the last place of the start's position and 2e-10 to 1e-8 rad of its
+    heading. Their curves are tiny manoeuvres (Reeds-Shepp) or a loop (Dubins) whose steps of 1e-10 m the poses
+    give only to their rounding, and whose end is snapped to the goal; the validator allows exactly that (once it
+    read a rounding of 4e-6 rad in a 6e-11 m step as driving sideways). Every path found passes it."""
+    vehicle = gridnav.Vehicle(footprint=CAR.footprint, min_turning_radius=0.3, motion=motion)
+    grid = gridnav.Grid(np.zeros((36, 48), dtype=bool), resolution=RES)
+    found = 0
+    for x, y in [(0.3, 0.3), (1.0, 1.0), (0.6, 0.45)]:
+        for turn in [1e-9, -1e-9, 2e-10, 1e-8]:
+            for ulps in [0, 1, 2, -1]:
+                for yaw in [0.0, 1.0, -2.5]:
+                    gx = x
+                    for _ in range(abs(ulps)):
+                        gx = float(np.nextafter(gx, math.inf if ulps > 0 else -math.inf))
+                    start, goal = (x, y, yaw), (gx, y, yaw + turn)
+                    result = gridnav.plan(grid, start, goal, algorithm="hybrid_astar", vehicle=vehicle,
+                                          max_expansions=3000)
+                    if result:
+                        found += 1
+                        check_pose_path(grid, vehicle, result.path, result.extras["directions"], start, goal)
+    assert found >= 48
+
+
 # ---------------------------------------------------------------- the compiled engine against the reference
 DISC = gridnav.Vehicle(radius=0.09, min_turning_radius=0.3, motion="reeds_shepp")
 DUBINS_DISC = gridnav.Vehicle(radius=0.09, min_turning_radius=0.3, motion="dubins")
