@@ -77,6 +77,19 @@ F_CLOSEST, F_COST = range(2)
 _clock = time.perf_counter
 
 
+
+@njit(cache=True)
+def _schedule(h, res, closest, countdown, in_goal_cell):
+    """Nav2's interval of analytic expansions after an expansion whose estimate is ``h`` (metres): ``(closest,
+    countdown, due)``, ``closest`` the least estimate seen (cells), the curve due every ``max(1, floor(closest /
+    ANALYTIC_EXPANSION_RATIO))`` expansions and in the goal's cell."""
+    if h / res < closest:
+        closest = h / res
+    countdown -= 1
+    if math.isfinite(closest) and (countdown <= 0 or in_goal_cell):
+        return closest, max(1, int(closest / ANALYTIC_EXPANSION_RATIO)), True
+    return closest, countdown, False
+
 @njit(cache=True, inline="always")
 def _key(value, keys_f, keys_i):
     """The int64 key of a float ``>= 0`` (its IEEE bits: the same order as the numbers; -0.0 taken as 0.0)."""
@@ -171,7 +184,12 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
         #    curve first and asks for its estimate only when the curve is blocked.
         b = nodes_i[node, N_BIN]
         cell = b // bins
+        in_goal_cell = cell // cols == goal_r and cell % cols == goal_c
         if expanded == 1:
+            shoot = True
+        else:
+            closest, countdown, shoot = _schedule(h, res, closest, countdown, in_goal_cell)
+        if shoot:
             curve, directions, _ = curve_samples(pose, goal, params, ints)
             free, cost = curve_cost(tables, params, curve, directions, goal, move)
             if free:
@@ -179,20 +197,9 @@ def hybrid_astar_search(tables, field, params, ints, start, goal, index, nodes_i
                 fstate[F_COST] = g + cost
                 status = FOUND
                 break
+        if expanded == 1:  # the start's curve is blocked: its estimate starts the schedule
             h = heuristic(field, cell // cols, cell % cols, pose, goal, params, ints)
-        if h / res < closest:
-            closest = h / res
-        countdown -= 1
-        if math.isfinite(closest) and (countdown <= 0 or (cell // cols == goal_r and cell % cols == goal_c)):
-            countdown = max(1, int(closest / ANALYTIC_EXPANSION_RATIO))
-            if expanded > 1:  # the start's curve is blocked (tried above)
-                curve, directions, _ = curve_samples(pose, goal, params, ints)
-                free, cost = curve_cost(tables, params, curve, directions, goal, move)
-                if free:
-                    state[S_FOUND], state[S_SHOT] = node, 1
-                    fstate[F_COST] = g + cost
-                    status = FOUND
-                    break
+            closest, countdown, _ = _schedule(h, res, closest, countdown, in_goal_cell)
         # 4)-7) Successors into their bins.
         for p in range(n_primitives):
             pieces = free_primitive(tables, params, ints, pose, p, poses, cells, lengths)
