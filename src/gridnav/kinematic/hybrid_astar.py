@@ -241,23 +241,24 @@ def reached(x, y, yaw, goal, params):
 
 
 @njit(cache=True)
-def _reeds_shepp_samples(pose, goal, radius, step):
-    path = rs_core.reeds_shepp_path(pose, goal, radius)
-    poses, directions = rs_core.sample(path, step)
+def _segments_length(segments):
     length = 0.0
-    for s in path[1]:
+    for s in segments:
         length += abs(s)
-    return poses, directions, length
+    return length
 
 
 @njit(cache=True)
-def _dubins_samples(pose, goal, radius, step):
-    path = dubins_core.dubins_path(pose, goal, radius)
-    poses, directions = dubins_core.sample(path, step)
-    length = 0.0
-    for s in path[1]:
-        length += abs(s)
-    return poses, directions, length
+def shortest_curve_samples(pose, goal, radius, step, reverses):
+    """The shortest Reeds-Shepp (``reverses``) or Dubins curve from ``pose`` to ``goal`` at ``radius``, sampled at
+    most ``step`` apart: ``(poses, directions, length)`` (:mod:`gridnav.kinematic.curves`)."""
+    if reverses:
+        reeds_shepp = rs_core.reeds_shepp_path(pose, goal, radius)
+        poses, directions = rs_core.sample(reeds_shepp, step)
+        return poses, directions, _segments_length(reeds_shepp[1])
+    dubins = dubins_core.dubins_path(pose, goal, radius)
+    poses, directions = dubins_core.sample(dubins, step)
+    return poses, directions, _segments_length(dubins[1])
 
 
 @njit(cache=True)
@@ -269,10 +270,8 @@ def curve_samples(pose, goal, params, ints):
     A curve of no length (the goal is the pose, but for the last bits of its yaw) is the pose twice,
     so the path ends on the goal pose all the same.
     """
-    if ints[I_REVERSES]:
-        poses, directions, length = _reeds_shepp_samples(pose, goal, params[P_RADIUS], params[P_RES])
-    else:
-        poses, directions, length = _dubins_samples(pose, goal, params[P_RADIUS], params[P_RES])
+    poses, directions, length = shortest_curve_samples(pose, goal, params[P_RADIUS], params[P_RES],
+                                                       ints[I_REVERSES] != 0)
     if poses.shape[0] == 1:
         twice = np.empty((2, 3))
         twice[0] = poses[0]

@@ -47,7 +47,7 @@ from ..grid import Grid
 from ..result import PlanResult, PlanStatus, outcome
 from ..spaces import PoseSpace
 from .footprint import cost_factor, path_first_collision
-from .hybrid_astar import HybridAStar, _dubins_samples, _reeds_shepp_samples, _wrap
+from .hybrid_astar import HybridAStar, _wrap, shortest_curve_samples
 
 __all__ = ["StateLattice", "RESOLUTION_TOLERANCE"]
 
@@ -240,8 +240,8 @@ class StateLattice(HybridAStar):
 
     def _curve_expansion(self, pose, goal):
         """Hybrid A*'s sampled Reeds-Shepp (Dubins) curve at the set's radius, priced as a lattice's."""
-        sample = _reeds_shepp_samples if self.reverses else _dubins_samples
-        poses, directions, length = sample(tuple(pose), tuple(goal), self.radius, self.res)
+        poses, directions, length = shortest_curve_samples(tuple(pose), tuple(goal), self.radius, self.res,
+                                                           self.reverses)
         return self._shot(poses, directions, goal, length)
 
     def _turn_drive_turn(self, pose, goal):
